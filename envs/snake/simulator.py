@@ -1,0 +1,184 @@
+"""A batch of snake robots swimming under gait control: the stateful shell around the dynamics.
+
+Holds the state rows of :mod:`envs.snake.dynamics`, the gait each robot tracks and its phase,
+and the current; :meth:`SnakeSimulator.advance` integrates over a control period in fixed
+substeps. Kinematic read-outs (heading, CM velocity, joint angles, link end points) follow spec
+§2. Used by the env, the gait explorer, the baselines' tests and the benchmarks alike.
+
+Integrators (spec §5):
+
+* ``rk4`` at 10 ms (default; PFL joints are not stiff, and 10 ms agrees with 2 ms within a
+  millimetre over 20 s, see the tests).
+* ``ros2`` (linearly implicit, L-stable Rosenbrock, :mod:`envs.common.integrators`) for the
+  stiff direct-torque joints; default step 5 ms there. Explicit RK4 needs below ~0.5 ms in
+  that mode.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from envs.common.integrators import rosenbrock2_step
+from envs.snake.dynamics import SnakeDynamics
+from envs.snake.gait import Gait
+from envs.snake.params import SnakeParams
+
+DEFAULT_STEP = {"rk4": 0.01, "ros2": 0.005}
+DEFAULT_INTEGRATOR = {"pfl": "rk4", "torque": "ros2"}
+
+
+class SnakeSimulator:
+    """B snake robots with their gaits, in the inertial frame; all arrays have a leading B."""
+
+    def __init__(
+        self,
+        params: SnakeParams,
+        batch_size: int = 1,
+        joint_mode: str = "pfl",
+        integrator: str | None = None,
+        dt: float | None = None,
+    ) -> None:
+        if batch_size < 1:
+            raise ValueError(f"batch_size must be >= 1 (got {batch_size})")
+        self.params = params
+        self.n = params.n
+        self.batch_size = batch_size
+        self.dynamics = SnakeDynamics(params, joint_mode)
+        self.integrator = integrator or DEFAULT_INTEGRATOR[joint_mode]
+        if self.integrator not in DEFAULT_STEP:
+            raise ValueError(
+                f"integrator must be one of {sorted(DEFAULT_STEP)} (got {integrator!r})"
+            )
+        self.dt = float(dt if dt is not None else DEFAULT_STEP[self.integrator])
+        if not (self.dt > 0 and math.isfinite(self.dt)):
+            raise ValueError(f"integration step dt must be > 0 (got {dt!r})")
+        n, b = self.n, batch_size
+        self.y = np.zeros((b, self.dynamics.state_size))
+        self.amplitude = np.zeros((b, n - 1))
+        self.phase_lag = np.zeros((b, n - 1))
+        self.joint_offset = np.zeros((b, n - 1))
+        self.omega = np.zeros(b)
+        self.phase = np.zeros(b)
+        self.current = np.zeros((b, 2))
+        self.time = np.zeros(b)
+
+    # ---- set-up --------------------------------------------------------------------------
+    def reset(
+        self,
+        index: np.ndarray | slice = slice(None),
+        heading: np.ndarray | float = 0.0,
+        position: np.ndarray | tuple[float, float] = (0.0, 0.0),
+        current: np.ndarray | tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """At rest, straight (all joint angles zero), along ``heading``, CM at ``position``."""
+        self.y[index] = 0.0
+        self.y[index, : self.n] = np.asarray(heading, dtype=float)[..., None]
+        self.y[index, self.n : self.n + 2] = position
+        self.current[index] = current
+        self.phase[index] = 0.0
+        self.time[index] = 0.0
+
+    def set_gait(self, gait: Gait, index: np.ndarray | slice = slice(None)) -> None:
+        """Track ``gait`` (amplitude envelope, lag, offset phi0, omega) from now on."""
+        self.amplitude[index] = gait.amplitudes(self.n)
+        self.phase_lag[index] = gait.phase_lags(self.n)
+        self.joint_offset[index] = gait.phi0
+        self.omega[index] = gait.omega
+
+    # ---- time stepping -------------------------------------------------------------------
+    def advance(self, duration: float) -> None:
+        """Integrate every robot over ``duration`` seconds (a whole number of steps)."""
+        n_steps = max(1, round(duration / self.dt))
+        args = (self.amplitude, self.phase_lag, self.joint_offset, self.omega)
+        if self.integrator == "rk4":
+            self.dynamics.rk4(self.y, *args, self.phase, self.current, self.dt, n_steps)
+        else:
+            for k in range(n_steps):
+                phase = self.phase + self.omega * k * self.dt
+
+                def f(tau, y, phase=phase):
+                    return self.dynamics.derivative(tau, y, *args, phase, self.current)[0]
+
+                self.y[:] = rosenbrock2_step(f, 0.0, self.y, self.dt)
+        elapsed = n_steps * self.dt
+        self.phase = np.mod(self.phase + self.omega * elapsed, 2.0 * math.pi)
+        self.time += elapsed
+
+    # ---- read-outs (spec §2) -------------------------------------------------------------
+    @property
+    def theta(self) -> np.ndarray:
+        return self.y[:, : self.n]
+
+    @property
+    def dtheta(self) -> np.ndarray:
+        return self.y[:, self.n + 2 : 2 * self.n + 2]
+
+    @property
+    def position(self) -> np.ndarray:
+        """CM position p, (B, 2) [m]."""
+        return self.y[:, self.n : self.n + 2]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """CM velocity p_dot, (B, 2) [m/s]."""
+        return self.y[:, 2 * self.n + 2 : 2 * self.n + 4]
+
+    @property
+    def energy(self) -> np.ndarray:
+        """Actuator energy since reset, integral of sum |u_i phi_dot_i| (spec §8) [J]."""
+        return self.y[:, -1]
+
+    @property
+    def heading(self) -> np.ndarray:
+        """theta_bar = mean link angle, RAM (2) [rad]."""
+        return self.theta.mean(axis=1)
+
+    @property
+    def joint_angles(self) -> np.ndarray:
+        """phi = D theta, (B, n-1) [rad]."""
+        return self.theta[:, :-1] - self.theta[:, 1:]
+
+    @property
+    def joint_rates(self) -> np.ndarray:
+        return self.dtheta[:, :-1] - self.dtheta[:, 1:]
+
+    @property
+    def forward_velocity(self) -> np.ndarray:
+        """v_t = p_x_dot cos(theta_bar) + p_y_dot sin(theta_bar), RAM (4) [m/s]."""
+        h = self.heading
+        return self.velocity[:, 0] * np.cos(h) + self.velocity[:, 1] * np.sin(h)
+
+    def joint_torques_and_power(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint torques u (B, n-1) [N m] and power sum |u_i phi_dot_i| (B,) [W] now."""
+        dy, u = self.dynamics.derivative(
+            0.0,
+            self.y,
+            self.amplitude,
+            self.phase_lag,
+            self.joint_offset,
+            self.omega,
+            self.phase,
+            self.current,
+        )
+        return u, dy[:, -1]
+
+    def link_endpoints(self) -> np.ndarray:
+        """Joint and end points of every link, (B, n+1, 2) [m], tail first (spec §2 X, Y)."""
+        K = self.params.kinematics.K
+        l_ = self.params.l
+        th = self.theta
+        centres = np.stack(
+            [
+                -l_ * np.cos(th) @ K + self.position[:, :1],
+                -l_ * np.sin(th) @ K + self.position[:, 1:],
+            ],
+            axis=-1,
+        )  # (B, n, 2): X = -l K^T cos(theta) + e p_x
+        half = l_ * np.stack([np.cos(th), np.sin(th)], axis=-1)
+        return np.concatenate([centres[:, :1] - half[:, :1], centres + half], axis=1)
+
+    def is_finite(self) -> np.ndarray:
+        """Robots whose whole state is finite, (B,)."""
+        return np.isfinite(self.y).all(axis=1)
