@@ -1,0 +1,93 @@
+"""Line-of-sight (LOS) and integral LOS path following for the snake robot (spec §7).
+
+RAM (18)-(19): the heading reference looks ``Delta`` metres ahead along the path,
+
+    theta_ref = -arctan(p_y / Delta)                                   (LOS)
+    theta_ref = -arctan((p_y + sigma y_int) / Delta),
+    y_int_dot = Delta p_y / ((p_y + sigma y_int)^2 + Delta^2)          (integral LOS)
+
+and the joint offset steers toward it: ``phi_0 = k_theta (theta_bar - theta_ref)``, saturated
+to +-phi_0,max (with phi = D theta, a positive phi_0 turns the robot clockwise, so this sign
+turns it toward theta_ref; tests/test_los.py checks it). The policy reads p_y and the heading
+error from the env observation only and returns the normalized gait action of
+``SnakePathFollowing-v0``; the gait's frequency is left at its nominal value.
+
+Gains (chosen by us; RAM's are not legible in our copy, spec §7): look-ahead distance
+Delta = 0.9 m (half the Mamba's body length, as in RAM's trials), k_theta = 0.5, phi_0,max =
+the env's ``phi0_max_deg`` (30 deg by default), and for integral LOS sigma = 0.1. They make
+all six trials of spec §9 converge within 60 s (tests/test_los.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from envs.snake.task import CROSS_TRACK_SCALE
+
+LOOK_AHEAD_DISTANCE = 0.9  # Delta in RAM (18) [m]
+HEADING_GAIN = 0.5  # k_theta in RAM (19) [-]
+INTEGRAL_GAIN = 0.1  # sigma of integral LOS [-]
+
+
+class LOSPolicy:
+    """(Integral) LOS guidance + joint-offset steering, acting through the env's gait actions."""
+
+    def __init__(
+        self,
+        env,
+        integral: bool = False,
+        look_ahead_distance: float = LOOK_AHEAD_DISTANCE,
+        heading_gain: float = HEADING_GAIN,
+        integral_gain: float = INTEGRAL_GAIN,
+    ) -> None:
+        """``env``: a SnakePathFollowing env or vec env (read for its action layout only)."""
+        task = env.unwrapped.task if hasattr(env, "unwrapped") else env.task
+        if look_ahead_distance <= 0 or heading_gain <= 0 or integral_gain <= 0:
+            raise ValueError("LOS look-ahead distance and gains must be > 0")
+        self.integral = integral
+        self.look_ahead_distance = look_ahead_distance
+        self.heading_gain = heading_gain
+        self.integral_gain = integral_gain if integral else 0.0
+        self.control_period = task.control_period
+        self.phi0_max = task.phi0_max
+        self.joint_offset_max = task.joint_offset_max
+        self.action_mode = task.config.action_mode
+        self.n_joints = task.params.n - 1
+        self.nominal_action = task.nominal_action()
+        self.y_int = np.zeros(1)
+
+    def reset(self) -> None:
+        self.y_int = np.zeros(1)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = np.atleast_2d(np.asarray(observation, dtype=float))
+        if self.y_int.shape[0] != obs.shape[0]:
+            self.y_int = np.zeros(obs.shape[0])
+        cross_track = obs[:, 0] * CROSS_TRACK_SCALE  # p_y
+        heading_error = np.arctan2(obs[:, 1], obs[:, 2])  # theta_bar - path angle
+        delta = self.look_ahead_distance
+        shifted = cross_track + self.integral_gain * self.y_int
+        heading_ref = -np.arctan(shifted / delta)  # RAM (18)
+        if self.integral:
+            self.y_int = self.y_int + self.control_period * delta * cross_track / (
+                shifted**2 + delta**2
+            )
+        phi0 = np.clip(
+            self.heading_gain * (heading_error - heading_ref), -self.phi0_max, self.phi0_max
+        )
+        action = np.tile(self.nominal_action, (obs.shape[0], 1))  # RAM (19) ^ saturated
+        if self.action_mode == "gait":
+            action[:, 0] = phi0 / self.phi0_max
+        else:  # the same offset on every joint
+            action[:, : self.n_joints] = np.clip(phi0 / self.joint_offset_max, -1.0, 1.0)[:, None]
+        return action[0] if np.ndim(observation) == 1 else action
+
+    def __repr__(self) -> str:
+        kind = "ILOS" if self.integral else "LOS"
+        return (
+            f"{kind}(Delta={self.look_ahead_distance} m, k_theta={self.heading_gain}, "
+            f"phi0_max={math.degrees(self.phi0_max):.0f} deg"
+            + (f", sigma={self.integral_gain})" if self.integral else ")")
+        )

@@ -1,0 +1,119 @@
+"""``SnakePathFollowing-v0``: an underwater snake robot follows a straight path.
+
+The single env and the native vector env share one batched task
+(:class:`envs.snake.task.SnakePathTask`); see :mod:`envs.common.vec_env`.
+"""
+
+from __future__ import annotations
+
+from envs.common.vec_env import BatchedTaskEnv, BatchedTaskVecEnv
+from envs.snake.task import SnakePathTask, SnakeTaskConfig
+
+
+class SnakePathFollowingEnv(BatchedTaskEnv):
+    """Straight-path following with an underwater snake robot (Kelasidi et al., RAM 2016).
+
+    ## Description
+    An n-link snake robot (default: the 9-link Mamba with identified coefficients) swims in
+    the horizontal plane under the fluid model of ``shared/spec/snake.md`` §3-§4. Its joints
+    track the sinusoidal gait of spec §6 through the feedback-linearizing controller of spec
+    §5. The agent steers by the joint offset phi_0 (and, optionally, modulates the gait
+    frequency omega), as the LOS guidance law of RAM does. The path is a straight line (default
+    the x axis).
+
+    ## Action space
+    ``Box(-1, 1, (k,), float32)``, normalized, piecewise constant over ``control_period``.
+
+    | mode (``action_mode``) | index | meaning | physical value |
+    |---|---|---|---|
+    | ``gait`` | 0 | joint offset phi_0 | ``a * phi0_max_deg`` |
+    | ``joint`` | 0..n-2 | per-joint offsets added to the gait pattern | ``a_i * joint_offset_max_deg`` |
+    | either, if ``modulate_frequency`` | last | gait frequency omega | mid + a * half of ``omega_range_deg_s`` |
+
+    ## Observation space
+    ``Box(-10, 10, (5 + 2(n-1) + 2 + k,), float32)``; for the default (n = 9, gait mode) 24.
+
+    | index | observation | unit / scaling |
+    |---|---|---|
+    | 0 | cross-track error p_y (path frame, left positive) | / 1 m |
+    | 1, 2 | sin, cos of heading error theta_bar - path angle | - |
+    | 3, 4 | sin, cos of the gait phase | - |
+    | 5 .. n+3 | joint angles phi_i = theta_i - theta_{i+1} (link 1 = tail) | rad |
+    | n+4 .. 2n+2 | joint rates | / 2 rad/s |
+    | 2n+3, 2n+4 | CM velocity along and across the path | / 0.2 m/s |
+    | 2n+5 .. | previous action | as sent |
+
+    ## Rewards
+    Per step, summed; each term is in ``info["reward_terms"]``.
+
+    | term | value | weight argument |
+    |---|---|---|
+    | ``progress`` | along-track distance gained this step [m] | ``progress_weight`` (10) |
+    | ``cross_track`` | -abs(p_y) * control_period [m s] | ``cross_track_weight`` (1) |
+    | ``heading`` | -(1 - cos heading error) * control_period [s] | ``heading_weight`` (0.1) |
+    | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J] | ``energy_weight`` (0.02) |
+    | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
+
+    ## Starting state
+    At rest, all joint angles zero, CM at along-track 0. ``scenario`` picks one of the six
+    trials of spec §9 (``lateral-parallel-0.89``, ``lateral-parallel-1.8``,
+    ``eel-parallel-1.7``, ``eel-parallel-0.98``, ``lateral-toward-1.9``, ``eel-toward-1.97``),
+    which also sets the gait; otherwise the cross-track offset is uniform in
+    ``start_offset_range`` on a random side and the heading error uniform within
+    ``+-start_heading_max_deg``, plus a random current up to ``random_current_max``. All random
+    draws come from the generator seeded by ``reset(seed=...)``.
+
+    ## Episode end
+    | condition | result | ``info`` flag |
+    |---|---|---|
+    | ``max_episode_seconds`` elapsed | truncated | - |
+    | non-finite state, CM speed > ``max_speed`` or link rate > ``max_link_rate`` | terminated | ``diverged`` |
+    | abs(p_y) > ``corridor_half_width`` | terminated | ``left_corridor`` |
+
+    On the last step ``info["episode_metrics"]`` holds spec §8 metrics: duration, mean
+    abs cross-track, convergence time (``convergence_band``; None if not converged), forward
+    speed along the path, energy, energy per metre, diverged. No NaN ever reaches the agent:
+    a diverged robot returns its previous observation.
+
+    ## Arguments
+    Every field of :class:`envs.snake.task.SnakeTaskConfig` is a keyword argument (units in
+    the names): robot (``gait``, ``alpha_deg``, ``omega_deg_s``, ``delta_deg``, ``preset``,
+    ``params`` overrides of :class:`envs.snake.params.SnakeParams`, ``joint_mode`` pfl/torque,
+    ``integrator``, ``dt``), actions (``action_mode``, ``modulate_frequency``,
+    ``omega_range_deg_s``, ``phi0_max_deg``, ``joint_offset_max_deg``, ``control_period``), path
+    (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
+    ``start_heading_max_deg``, ``current``, ``random_current_max``), ends
+    (``max_episode_seconds``, ``corridor_half_width``, ``max_speed``, ``max_link_rate``,
+    ``convergence_band``) and reward weights; plus ``render_mode`` (None or ``"rgb_array"``).
+
+    ```python
+    import gymnasium as gym
+    import envs  # registers the ids
+    env = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9")
+    ```
+    """
+
+    def __init__(self, render_mode: str | None = None, **kwargs) -> None:
+        self.config = SnakeTaskConfig.from_kwargs(**kwargs)
+        self._attach(SnakePathTask(self.config, 1, render_mode))
+
+    @property
+    def control_period(self) -> float:
+        """Seconds of simulated time per ``step``."""
+        return self.task.control_period
+
+
+class SnakePathFollowingVecEnv(BatchedTaskVecEnv):
+    """``num_envs`` snake robots stepped in one call of the batched dynamics (an SB3 VecEnv).
+
+    Same arguments, spaces, rewards and episodes as :class:`SnakePathFollowingEnv`; episodes
+    reset automatically (SB3 convention: ``info["terminal_observation"]``).
+    """
+
+    def __init__(self, num_envs: int, render_mode: str | None = None, **kwargs) -> None:
+        self.config = SnakeTaskConfig.from_kwargs(**kwargs)
+        super().__init__(SnakePathTask(self.config, num_envs, render_mode))
+
+    @property
+    def control_period(self) -> float:
+        return self.task.control_period
