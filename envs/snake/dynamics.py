@@ -286,6 +286,10 @@ def torque_accelerations(theta, dtheta, dpx, dpy, u, P, K, vx_cur, vy_cur, ddthe
             M[n + 1, j] += gyq[i, j]
         rhs[n] -= gx0[i]
         rhs[n + 1] -= gy0[i]
+    if not (np.all(np.isfinite(M)) and np.all(np.isfinite(rhs))):
+        # A diverged state: report NaN (the env flags it) instead of raising inside LAPACK.
+        ddtheta[:] = np.nan
+        return np.nan, np.nan
     sol = np.linalg.solve(M, rhs)
     for i in range(n):
         ddtheta[i] = sol[i]

@@ -1,0 +1,1 @@
+"""Soft batoid (stingray) robot: flapper actuator, fin thrust map and 3-DOF surface body model."""

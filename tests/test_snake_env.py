@@ -1,0 +1,170 @@
+"""SnakePathFollowing-v0: API conformance, robustness, seeding, episode ends, vector env."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from envs.snake.env import SnakePathFollowingEnv, SnakePathFollowingVecEnv
+
+MODES = [
+    {},
+    {"modulate_frequency": True},
+    {"action_mode": "joint"},
+    {"action_mode": "joint", "modulate_frequency": True, "gait": "eel"},
+]
+
+
+@pytest.mark.parametrize("kwargs", MODES)
+def test_gymnasium_and_sb3_checkers_pass(kwargs):
+    gym_check_env(gym.make("SnakePathFollowing-v0", **kwargs).unwrapped)
+    sb3_check_env(SnakePathFollowingEnv(**kwargs))
+
+
+def test_registered_and_exposes_control_period():
+    env = gym.make("SnakePathFollowing-v0", control_period=0.05)
+    assert env.unwrapped.control_period == 0.05
+    obs, _ = env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert info["time"] == pytest.approx(0.05)
+
+
+def test_200_random_episodes_stay_finite():
+    """Random actions (including bang-bang) over random starts and currents: no exception,
+    only finite observations and rewards inside the declared bounds."""
+    rng = np.random.default_rng(0)
+    for episode in range(200):
+        kwargs = MODES[episode % len(MODES)]
+        env = SnakePathFollowingEnv(max_episode_seconds=8.0, random_current_max=0.1, **kwargs)
+        obs, _ = env.reset(seed=episode)
+        done = False
+        while not done:
+            action = rng.uniform(-1, 1, env.action_space.shape)
+            if episode % 2:
+                action = np.sign(action)
+            obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
+            assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+            assert env.observation_space.contains(obs)
+            assert reward == pytest.approx(sum(info["reward_terms"].values()))
+            done = terminated or truncated
+        assert "episode_metrics" in info
+
+
+def test_divergence_terminates_with_flag_and_no_nan():
+    """Explicit RK4 at 10 ms on the stiff torque-mode joints blows up: the env ends the episode
+    with ``diverged`` and still returns finite numbers."""
+    env = SnakePathFollowingEnv(joint_mode="torque", integrator="rk4", dt=0.01,
+                                params={"k_p": 200.0, "k_d": 50.0})
+    obs, _ = env.reset(seed=0)
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = env.step(np.ones(1, dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+        if terminated:
+            break
+    assert terminated and info["diverged"] and not truncated
+    assert reward == -env.config.divergence_penalty
+    assert info["episode_metrics"]["diverged"] is True
+
+
+def test_leaving_the_corridor_terminates():
+    env = SnakePathFollowingEnv(scenario="lateral-parallel-1.8", corridor_half_width=1.0)
+    env.reset(seed=0)
+    _, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+    assert terminated and not truncated and info["left_corridor"] and not info["diverged"]
+
+
+def test_time_limit_truncates():
+    env = SnakePathFollowingEnv(max_episode_seconds=1.0, control_period=0.1)
+    env.reset(seed=0)
+    ends = [env.step(np.zeros(1, dtype=np.float32))[3] for _ in range(10)]
+    assert ends == [False] * 9 + [True]
+
+
+def test_seeding_reproduces_episodes():
+    def rollout(seed):
+        env = SnakePathFollowingEnv(random_current_max=0.05)
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for k in range(20):
+            out.append(env.step(np.full(1, np.sin(k), dtype=np.float32))[0])
+        return np.array(out)
+
+    np.testing.assert_array_equal(rollout(7), rollout(7))
+    assert not np.allclose(rollout(7)[0], rollout(8)[0])
+
+
+def test_scenario_start_state():
+    env = SnakePathFollowingEnv(scenario="lateral-toward-1.9")
+    obs, _ = env.reset(seed=0)
+    assert obs[0] == pytest.approx(1.9)
+    assert np.arctan2(obs[1], obs[2]) == pytest.approx(np.radians(-90.0))
+    assert env.task.sim.velocity[0] == pytest.approx([0.0, 0.0])
+
+
+def test_vector_env_matches_single_envs():
+    """Robot i of the native vector env seeded with s + i follows the single env seeded s + i."""
+    n, steps = 4, 15
+    venv = SnakePathFollowingVecEnv(n, random_current_max=0.05)
+    venv.seed(11)
+    actions = np.random.default_rng(1).uniform(-1, 1, (steps, n, 1))
+    vec_obs = [venv.reset()]
+    for a in actions:
+        vec_obs.append(venv.step(a)[0])
+    vec_obs = np.array(vec_obs)
+    for i in range(n):
+        env = SnakePathFollowingEnv(random_current_max=0.05)
+        obs = [env.reset(seed=11 + i)[0]]
+        obs += [env.step(a[i].astype(np.float32))[0] for a in actions]
+        np.testing.assert_allclose(vec_obs[:, i], np.array(obs), rtol=0, atol=1e-6)
+
+
+def test_vector_env_auto_resets_and_trains_with_ppo():
+    venv = SnakePathFollowingVecEnv(4, max_episode_seconds=1.0)
+    venv.seed(0)
+    venv.reset()
+    for _ in range(9):
+        _, _, dones, _ = venv.step(np.zeros((4, 1)))
+        assert not dones.any()
+    obs, _, dones, infos = venv.step(np.zeros((4, 1)))
+    assert dones.all()
+    assert all(info["TimeLimit.truncated"] and "terminal_observation" in info for info in infos)
+    assert np.all(obs[:, 0] != infos[0]["terminal_observation"][0])  # fresh starts
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    assert model.num_timesteps >= 256
+
+
+def test_rgb_array_render_shows_a_frame():
+    env = SnakePathFollowingEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.zeros(1, dtype=np.float32))
+    frame = env.render()
+    assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
+    assert frame.std() > 5  # not blank
+    venv = SnakePathFollowingVecEnv(2, render_mode="rgb_array")
+    venv.reset()
+    assert all(img.shape == (480, 480, 3) for img in venv.get_images())
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"action_mod": "gait"}, TypeError, "action_mod"),
+        ({"action_mode": "torque"}, ValueError, "action_mode"),
+        ({"scenario": "nowhere"}, ValueError, "scenario"),
+        ({"control_period": -0.1}, ValueError, "control_period"),
+        ({"gait": "crawl"}, ValueError, "gait"),
+        ({"preset": "mud"}, ValueError, "preset"),
+        ({"params": {"legs": 4}}, ValueError, "legs"),
+        ({"omega_range_deg_s": (200.0, 100.0)}, ValueError, "omega_range"),
+        ({"render_mode": "human"}, ValueError, "render_mode"),
+    ],
+)
+def test_bad_arguments_fail_clearly(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        SnakePathFollowingEnv(**kwargs)
