@@ -18,3 +18,25 @@ class Policy(Protocol):
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         """Action(s) for the observation(s), in the env's normalized action space."""
+
+
+class AgentPolicy:
+    """A trained SB3 model as a :class:`Policy`: deterministic actions on normalized inputs.
+
+    ``normalizer`` is the training run's VecNormalize (or None); only its observation
+    statistics are used, so evaluating never changes them.
+    """
+
+    def __init__(self, model, normalizer=None) -> None:
+        self.model = model
+        self.normalizer = normalizer
+
+    def reset(self) -> None:
+        """Feed-forward policies keep no state between steps."""
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        action, _ = self.model.predict(obs, deterministic=True)
+        return action

@@ -1,0 +1,38 @@
+"""What training and evaluation need to know about each env id, in one table.
+
+For every env: its argument dataclass (validated by the config schema), its native vector
+env, the paper's controller (the baseline logged beside the agent), and its named scenarios
+(the fixed evaluation set).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from agents.policy import Policy
+from baselines.los import LOSPolicy
+from envs.snake.env import SnakePathFollowingVecEnv
+from envs.snake.scenarios import PAPER_SCENARIOS
+from envs.snake.task import SnakeTaskConfig
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    config_cls: type
+    native_vec_env: Callable[..., Any]  # (num_envs, **kwargs) -> VecEnv
+    baseline_name: str
+    baseline: Callable[[Any], Policy]  # env -> policy
+    scenarios: tuple[str, ...]  # names accepted as kwargs["scenario"]
+
+
+ENV_SPECS: dict[str, EnvSpec] = {
+    "SnakePathFollowing-v0": EnvSpec(
+        config_cls=SnakeTaskConfig,
+        native_vec_env=SnakePathFollowingVecEnv,
+        baseline_name="los",
+        baseline=LOSPolicy,
+        scenarios=tuple(PAPER_SCENARIOS),
+    ),
+}

@@ -1,0 +1,1 @@
+"""Scenario rollouts, metrics and reports: learned policies beside the papers' controllers."""

@@ -1,0 +1,75 @@
+"""Run one policy for one episode and keep what the metrics and plots need."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from agents.policy import Policy
+
+# Info keys recorded per step when the env provides them.
+SERIES_KEYS = ("time", "cross_track_error", "heading_error", "forward_velocity", "mean_power")
+
+
+@dataclass
+class Episode:
+    """Per-step series (arrays, one entry per step), actions, return and the env's metrics."""
+
+    series: dict[str, np.ndarray]
+    actions: np.ndarray
+    episode_return: float
+    metrics: dict[str, Any]
+    frames: list[np.ndarray] = field(default_factory=list)
+
+
+def rollout(env, policy: Policy, seed: int, record_frames: bool = False) -> Episode:
+    """One episode of ``policy`` in the single (gymnasium) ``env`` from ``reset(seed=seed)``."""
+    obs, _ = env.reset(seed=seed)
+    policy.reset()
+    series: dict[str, list[float]] = {k: [] for k in SERIES_KEYS}
+    actions, total = [], 0.0
+    frames = [env.render()] if record_frames else []
+    while True:
+        action = policy.act(obs)
+        obs, reward, terminated, truncated, info = env.step(action)
+        actions.append(np.asarray(action, dtype=float))
+        total += float(reward)
+        for key in SERIES_KEYS:
+            if key in info:
+                series[key].append(info[key])
+        if record_frames:
+            frames.append(env.render())
+        if terminated or truncated:
+            break
+    return Episode(
+        {k: np.asarray(v) for k, v in series.items() if v},
+        np.asarray(actions),
+        total,
+        dict(info["episode_metrics"]),
+        frames,
+    )
+
+
+# Boolean episode metrics become rates under these names.
+RATE_NAMES = {
+    "diverged": "divergence_rate",
+    "converged": "success_rate",
+    "completed": "success_rate",
+}
+
+
+def aggregate(metrics: list[dict[str, Any]]) -> dict[str, float]:
+    """Mean of each numeric metric over episodes (None values skipped), booleans as rates."""
+    out: dict[str, float] = {}
+    for key in metrics[0] if metrics else []:
+        values = [m.get(key) for m in metrics]
+        if all(isinstance(v, bool) for v in values):
+            out[RATE_NAMES.get(key, f"{key}_rate")] = float(np.mean(values))
+            continue
+        numbers = [float(v) for v in values if isinstance(v, int | float) and math.isfinite(v)]
+        if numbers:
+            out[key] = float(np.mean(numbers))
+    return out
