@@ -46,7 +46,7 @@ class PeriodicCallback(BaseCallback):
         self.next_call = interval
 
     def _init_callback(self) -> None:  # also right after a resume
-        self.next_call = (self.num_timesteps // self.interval + 1) * self.interval
+        self.next_call = (self.model.num_timesteps // self.interval + 1) * self.interval
 
     def _on_step(self) -> bool:
         if self.num_timesteps >= self.next_call:

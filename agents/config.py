@@ -10,6 +10,7 @@ arguments included, so that a bad input fails before anything runs with a
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -186,6 +187,9 @@ def _format_error(exc: pydantic.ValidationError, source: str) -> str:
     err = exc.errors()[0]
     loc = ".".join(str(p) for p in err["loc"])
     msg = err["msg"].removeprefix("Value error, ")
+    nested = re.match(r"^(kwargs(?:\.\w+)*): (.*)$", msg)
+    if nested:  # an env-argument error: extend the key path into env.kwargs
+        loc, msg = f"{loc}.{nested.group(1)}", nested.group(2)
     if err["type"] == "extra_forbidden":
         msg = "unknown key"
     elif err["type"] == "missing":

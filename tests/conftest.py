@@ -11,7 +11,12 @@ def run_episode(env, policy, seed: int = 0) -> dict[str, np.ndarray]:
     """Roll out ``policy`` in ``env`` for one episode; per-step info series as arrays."""
     obs, _ = env.reset(seed=seed)
     policy.reset()
-    records: dict[str, list] = {"time": [], "cross_track_error": [], "heading_error": [], "reward": []}
+    records: dict[str, list] = {
+        "time": [],
+        "cross_track_error": [],
+        "heading_error": [],
+        "reward": [],
+    }
     while True:
         obs, reward, terminated, truncated, info = env.step(policy.act(obs))
         for key in ("time", "cross_track_error", "heading_error"):

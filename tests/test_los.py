@@ -28,8 +28,12 @@ def test_los_converges_in_paper_scenario(scenario):
 
 
 def _steady_mean_abs_cross_track(policy_kwargs: dict, current: tuple[float, float]) -> float:
-    env = gym.make("SnakePathFollowing-v0", scenario="lateral-parallel-0.89", current=current,
-                   max_episode_seconds=150.0)
+    env = gym.make(
+        "SnakePathFollowing-v0",
+        scenario="lateral-parallel-0.89",
+        current=current,
+        max_episode_seconds=150.0,
+    )
     run = run_episode(env, LOSPolicy(env, **policy_kwargs))
     return float(np.abs(run["cross_track_error"][run["time"] >= 100.0]).mean())
 
@@ -50,15 +54,21 @@ def test_los_steers_toward_the_path():
     obs, _ = env.reset(seed=0)
     assert policy.act(obs)[0] > 0  # positive phi_0 turns clockwise
     for _ in range(50):
-        obs, *_ , info = env.step(policy.act(obs))
+        obs, *_, info = env.step(policy.act(obs))
     assert info["heading_error"] < -math.radians(10.0)
 
 
 def test_los_in_joint_mode_on_a_rotated_offset_path():
     """The same law through per-joint offsets follows a path at 30 deg, offset 1 m."""
-    env = gym.make("SnakePathFollowing-v0", action_mode="joint", path_angle_deg=30.0,
-                   path_offset=1.0, start_offset_range=(1.5, 1.5), start_heading_max_deg=45.0,
-                   max_episode_seconds=90.0)
+    env = gym.make(
+        "SnakePathFollowing-v0",
+        action_mode="joint",
+        path_angle_deg=30.0,
+        path_offset=1.0,
+        start_offset_range=(1.5, 1.5),
+        start_heading_max_deg=45.0,
+        max_episode_seconds=90.0,
+    )
     run = run_episode(env, LOSPolicy(env), seed=3)
     t = run["time"]
     assert np.abs(run["cross_track_error"][t >= 60.0]).max() < 0.1

@@ -206,9 +206,18 @@ def test_pfl_accelerations_and_torques_match_constraint_forces(preset, n):
         theta, _, dtheta, p_dot = unpack(robots.y[b], n)
         ddtheta, u = np.empty(n), np.empty(n - 1)
         p_dd = pfl_accelerations(
-            theta, dtheta, *p_dot, robots.ubar[b], P, kin.K, kin.joint_to_link,
-            kin.torque_projection, *robots.current[b], ddtheta, u,
-        )  # fmt: skip
+            theta,
+            dtheta,
+            *p_dot,
+            robots.ubar[b],
+            P,
+            kin.K,
+            kin.joint_to_link,
+            kin.torque_projection,
+            *robots.current[b],
+            ddtheta,
+            u,
+        )
         ref_theta_dd, ref_p_dd, ref_u = constraint_force_solution(
             params, theta, dtheta, p_dot, robots.current[b], ubar=robots.ubar[b]
         )
@@ -321,15 +330,17 @@ def test_pfl_rk4_10ms_matches_2ms():
 def torque_mode_reference():
     """Torque-mode lateral gait over 5 s by RK4 at 0.1 ms (the accurate reference)."""
     params = SnakeParams.from_preset("mamba-lateral")
-    return simulate(params, Gait.reference("lateral"), 5.0, joint_mode="torque", dt=1e-4,
-                    integrator="rk4")  # fmt: skip
+    return simulate(
+        params, Gait.reference("lateral"), 5.0, joint_mode="torque", dt=1e-4, integrator="rk4"
+    )
 
 
 def test_torque_mode_ros2_default_step_matches_fine_rk4(torque_mode_reference):
     """ROS2 at its default 5 ms follows RK4 at 0.1 ms; measured max CM deviation 3.9e-5 m
     over 5 s (0.6 m travelled), asserted < 0.5 mm."""
-    ros2 = simulate(torque_mode_reference.sim.params, Gait.reference("lateral"), 5.0,
-                    joint_mode="torque")  # fmt: skip
+    ros2 = simulate(
+        torque_mode_reference.sim.params, Gait.reference("lateral"), 5.0, joint_mode="torque"
+    )
     assert (ros2.sim.integrator, ros2.sim.dt) == ("ros2", 0.005)
     assert torque_mode_reference.position[-1, 0, 0] > 0.4  # it swam
     assert max_distance(ros2.position, torque_mode_reference.position) < 5e-4
@@ -338,17 +349,14 @@ def test_torque_mode_ros2_default_step_matches_fine_rk4(torque_mode_reference):
 def test_torque_mode_explicit_rk4_at_10ms_diverges():
     """Direct-torque joints are stiff: explicit RK4 at 10 ms blows up (why ROS2 exists).
 
-    Divergence shows either as a non-finite/absurd state or as the LinAlgError that the
-    compiled solve raises once NaNs reach it (what currently happens).
+    The run completes (the compiled solve reports NaN for a non-finite system instead of
+    raising) and leaves a non-finite or absurd state.
     """
     params = SnakeParams.from_preset("mamba-lateral")
-    try:
-        traj = simulate(params, Gait.reference("lateral"), 5.0, joint_mode="torque",
-                        integrator="rk4", dt=0.01)  # fmt: skip
-    except np.linalg.LinAlgError:
-        return
-    y = traj.sim.y
-    assert not np.all(np.isfinite(y)) or np.abs(y).max() > 1e6
+    traj = simulate(
+        params, Gait.reference("lateral"), 5.0, joint_mode="torque", integrator="rk4", dt=0.01
+    )
+    assert not traj.sim.is_finite()[0] or np.abs(traj.sim.y).max() > 1e6
 
 
 # ---- compiled kernels ---------------------------------------------------------------------

@@ -57,8 +57,9 @@ def test_200_random_episodes_stay_finite():
 def test_divergence_terminates_with_flag_and_no_nan():
     """Explicit RK4 at 10 ms on the stiff torque-mode joints blows up: the env ends the episode
     with ``diverged`` and still returns finite numbers."""
-    env = SnakePathFollowingEnv(joint_mode="torque", integrator="rk4", dt=0.01,
-                                params={"k_p": 200.0, "k_d": 50.0})
+    env = SnakePathFollowingEnv(
+        joint_mode="torque", integrator="rk4", dt=0.01, params={"k_p": 200.0, "k_d": 50.0}
+    )
     obs, _ = env.reset(seed=0)
     for _ in range(200):
         obs, reward, terminated, truncated, info = env.step(np.ones(1, dtype=np.float32))

@@ -38,13 +38,13 @@ def test_fluid_parameters_match_published_check_values(name):
 def test_link_inertia_and_body_length():
     """J = m l^2 / 3 about the link centre; body length 2 l n (Mamba: 1.62 m)."""
     params = SnakeParams()
-    assert params.J == pytest.approx(0.8 * 0.09**2 / 3, rel=1e-15)
-    assert params.body_length == pytest.approx(1.62, rel=1e-15)
+    assert math.isclose(params.J, 0.8 * 0.09**2 / 3, rel_tol=1e-15)
+    assert math.isclose(params.body_length, 1.62, rel_tol=1e-15)
 
 
 @pytest.mark.parametrize("n", [3, 6, 9, 15])
 def test_kinematic_matrices(n):
-    """A, D have the spec §2 band structure, K e = 0, D K^T = A, and the PFL projections invert D."""
+    """A, D have the spec §2 band structure, K e = 0, D K^T = A; the PFL projections invert D."""
     kin = SnakeParams(n=n).kinematics
     A_expected = np.eye(n - 1, n) + np.eye(n - 1, n, k=1)
     D_expected = np.eye(n - 1, n) - np.eye(n - 1, n, k=1)

@@ -37,8 +37,8 @@ def explore(
     sim = SnakeSimulator(params, 1, joint_mode=joint_mode, dt=dt)
     sim.reset(current=current)
     sim.set_gait(gait)
-    period = max(sim.dt, round(SAMPLE_PERIOD / sim.dt) * sim.dt)
-    n_samples = max(1, round(duration / period))
+    n_samples = max(1, math.ceil(duration / SAMPLE_PERIOD - 1e-9))
+    period = duration / n_samples  # samples every <= 0.1 s; the run lasts exactly `duration`
     times = np.arange(n_samples + 1) * period
     positions = np.empty((n_samples + 1, 2))
     headings = np.empty(n_samples + 1)
@@ -53,10 +53,10 @@ def explore(
     return {
         "gait": gait.kind,
         "preset": params.preset,
-        "alpha_deg": math.degrees(gait.alpha),
-        "omega_deg_s": math.degrees(gait.omega),
-        "delta_deg": math.degrees(gait.delta),
-        "phi0_deg": math.degrees(gait.phi0),
+        "alpha_deg": round(math.degrees(gait.alpha), 9),
+        "omega_deg_s": round(math.degrees(gait.omega), 9),
+        "delta_deg": round(math.degrees(gait.delta), 9),
+        "phi0_deg": round(math.degrees(gait.phi0), 9),
         "duration_s": total,
         "dt_s": sim.dt,
         "joint_mode": joint_mode,
@@ -115,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--duration must be a positive number of seconds")
     if args.dt is not None and not (0 < args.dt <= args.duration):
         parser.error("--dt must be > 0 and no longer than --duration")
+    if not (math.isfinite(args.current_x) and math.isfinite(args.current_y)):
+        parser.error("--current-x and --current-y must be finite numbers [m/s]")
     try:
         gait = Gait.from_degrees(
             args.gait, args.alpha_deg, args.omega_deg_s, args.delta_deg, args.phi0_deg

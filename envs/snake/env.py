@@ -72,7 +72,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
 
     On the last step ``info["episode_metrics"]`` holds spec §8 metrics: duration, mean
     abs cross-track, convergence time (``convergence_band``; None if not converged), forward
-    speed along the path, energy, energy per metre, diverged. No NaN ever reaches the agent:
+    speed along the path, energy, energy per metre, converged, diverged. No NaN reaches the agent:
     a diverged robot returns its previous observation.
 
     ## Arguments

@@ -8,6 +8,7 @@ fluid parameters and the kinematic matrices of spec §2 are computed once, on co
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 
@@ -46,14 +47,16 @@ class SnakeParams:
     preset: str = field(default="mamba-lateral", compare=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.n, int) or self.n < 2:
+        if not isinstance(self.n, numbers.Integral) or isinstance(self.n, bool) or self.n < 2:
             raise ValueError(f"SnakeParams.n must be an integer >= 2 (got {self.n!r})")
+        object.__setattr__(self, "n", int(self.n))
         for f in fields(self):
             if f.name in ("n", "preset"):
                 continue
             value = getattr(self, f.name)
-            if not isinstance(value, int | float) or not math.isfinite(value):
+            if not isinstance(value, numbers.Real) or not math.isfinite(value):
                 raise ValueError(f"SnakeParams.{f.name} must be a finite number (got {value!r})")
+            object.__setattr__(self, f.name, float(value))
             if value < 0:
                 raise ValueError(f"SnakeParams.{f.name} must be >= 0 (got {value!r})")
         for name in ("l", "m"):

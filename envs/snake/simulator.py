@@ -10,8 +10,8 @@ Integrators (spec §5):
 * ``rk4`` at 10 ms (default; PFL joints are not stiff, and 10 ms agrees with 2 ms within a
   millimetre over 20 s, see the tests).
 * ``ros2`` (linearly implicit, L-stable Rosenbrock, :mod:`envs.common.integrators`) for the
-  stiff direct-torque joints; default step 5 ms there. Explicit RK4 needs below ~0.5 ms in
-  that mode.
+  stiff direct-torque joints; default step 5 ms there. Explicit RK4 needs 0.25 ms or less in
+  that mode (measured: it diverges from 0.35 ms with the default gains).
 """
 
 from __future__ import annotations
@@ -89,20 +89,28 @@ class SnakeSimulator:
 
     # ---- time stepping -------------------------------------------------------------------
     def advance(self, duration: float) -> None:
-        """Integrate every robot over ``duration`` seconds (a whole number of steps)."""
-        n_steps = max(1, round(duration / self.dt))
+        """Integrate every robot over exactly ``duration`` seconds: steps of ``dt``, and one
+        shorter step for a remainder."""
+        n_steps = int(math.floor(duration / self.dt + 1e-9))
+        remainder = duration - n_steps * self.dt
+        if n_steps:
+            self._integrate(self.dt, n_steps)
+        if remainder > 1e-9 * self.dt:
+            self._integrate(remainder, 1)
+
+    def _integrate(self, dt: float, n_steps: int) -> None:
         args = (self.amplitude, self.phase_lag, self.joint_offset, self.omega)
         if self.integrator == "rk4":
-            self.dynamics.rk4(self.y, *args, self.phase, self.current, self.dt, n_steps)
+            self.dynamics.rk4(self.y, *args, self.phase, self.current, dt, n_steps)
         else:
             for k in range(n_steps):
-                phase = self.phase + self.omega * k * self.dt
+                phase = self.phase + self.omega * k * dt
 
                 def f(tau, y, phase=phase):
                     return self.dynamics.derivative(tau, y, *args, phase, self.current)[0]
 
-                self.y[:] = rosenbrock2_step(f, 0.0, self.y, self.dt)
-        elapsed = n_steps * self.dt
+                self.y[:] = rosenbrock2_step(f, 0.0, self.y, dt)
+        elapsed = n_steps * dt
         self.phase = np.mod(self.phase + self.omega * elapsed, 2.0 * math.pi)
         self.time += elapsed
 

@@ -362,6 +362,7 @@ class SnakePathTask:
         return {
             "duration_s": float(time),
             "mean_abs_cross_track_m": float(self.sum_abs_cross[i] / time),
+            "converged": bool(converged),
             "convergence_time_s": float(first_inside) if converged else None,
             "forward_speed_m_s": float(distance / time),
             "energy_j": energy,
