@@ -53,8 +53,10 @@ def main() -> None:
     print("Reference gaits, open loop, 30 s from rest (spec §6):")
     for kind in ("lateral", "eel"):
         r = explore(Gait.reference(kind), 30.0, SnakeParams.from_preset(PRESET_FOR_GAIT[kind]))
-        print(f"  {kind:8s} forward velocity {r['forward_velocity_m_s']:.3f} m/s, "
-              f"mean power {r['mean_power_w']:.2f} W, energy {r['energy_j']:.0f} J")
+        print(
+            f"  {kind:8s} forward velocity {r['forward_velocity_m_s']:.3f} m/s, "
+            f"mean power {r['mean_power_w']:.2f} W, energy {r['energy_j']:.0f} J"
+        )
 
     fig, (ax_paper, ax_current) = plt.subplots(1, 2, figsize=(12, 4.5))
     print("\nLOS path following in the paper's trials (spec §9), 100 s each:")
@@ -63,14 +65,19 @@ def main() -> None:
         t, p_y, m = follow(LOSPolicy, scenario=name, max_episode_seconds=100.0)
         conv = m["convergence_time_s"]
         steady = np.abs(p_y[t >= t[-1] - 30.0]).mean()
-        print(f"  {name:24s} {'never' if conv is None else f'{conv:.1f} s':>12s} "
-              f"{steady:18.4f} m {m['forward_speed_m_s']:6.3f} m/s")
+        print(
+            f"  {name:24s} {'never' if conv is None else f'{conv:.1f} s':>12s} "
+            f"{steady:18.4f} m {m['forward_speed_m_s']:6.3f} m/s"
+        )
         ax_paper.plot(t, p_y, label=name)
     print("\nCross current 0.05 m/s, lateral gait, 150 s:")
     for label, integral in (("LOS", False), ("integral LOS", True)):
-        t, p_y, _ = follow(lambda env, i=integral: LOSPolicy(env, integral=i),
-                           scenario="lateral-parallel-0.89", current=(0.0, 0.05),
-                           max_episode_seconds=150.0)
+        t, p_y, _ = follow(
+            lambda env, i=integral: LOSPolicy(env, integral=i),
+            scenario="lateral-parallel-0.89",
+            current=(0.0, 0.05),
+            max_episode_seconds=150.0,
+        )
         print(f"  {label:14s} steady mean |p_y| (t >= 100 s): {np.abs(p_y[t >= 100]).mean():.4f} m")
         ax_current.plot(t, p_y, label=label)
     for ax, title in ((ax_paper, "LOS, paper trials"), (ax_current, "cross current 0.05 m/s")):
@@ -80,8 +87,10 @@ def main() -> None:
     fig.tight_layout()
     path = args.out / "los_cross_track.png"
     fig.savefig(path, dpi=110)
-    print(f"\nplot: {path}  (LOS gains: Delta 0.9 m, k_theta 0.5, phi0_max "
-          f"{math.degrees(LOSPolicy(gym.make('SnakePathFollowing-v0')).phi0_max):.0f} deg)")
+    print(
+        f"\nplot: {path}  (LOS gains: Delta 0.9 m, k_theta 0.5, phi0_max "
+        f"{math.degrees(LOSPolicy(gym.make('SnakePathFollowing-v0')).phi0_max):.0f} deg)"
+    )
 
 
 if __name__ == "__main__":
