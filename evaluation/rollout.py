@@ -11,7 +11,16 @@ import numpy as np
 from agents.policy import Policy
 
 # Info keys recorded per step when the env provides them.
-SERIES_KEYS = ("time", "cross_track_error", "heading_error", "forward_velocity", "mean_power")
+SERIES_KEYS = (
+    "time",
+    "position",
+    "cross_track_error",
+    "heading_error",
+    "forward_velocity",
+    "mean_power",
+    "joint_offset",
+    "omega",
+)
 
 
 @dataclass

@@ -75,6 +75,13 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     speed along the path, energy, energy per metre, converged, diverged. No NaN reaches the agent:
     a diverged robot returns its previous observation.
 
+    ## Info (every step)
+    ``time`` [s], ``position`` (CM, world) [m], ``along_track``, ``cross_track_error`` [m],
+    ``heading_error`` [rad], ``forward_velocity`` (RAM (4)) [m/s], ``mean_power`` over the
+    step [W], ``energy`` since reset [J], ``joint_offset`` (mean commanded offset) [rad],
+    ``omega`` [rad/s], ``reward_terms``, ``diverged``, ``left_corridor``; plus
+    ``episode_metrics`` on the last step.
+
     ## Arguments
     Every field of :class:`envs.snake.task.SnakeTaskConfig` is a keyword argument (units in
     the names): robot (``gait``, ``alpha_deg``, ``omega_deg_s``, ``delta_deg``, ``preset``,
