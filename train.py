@@ -45,6 +45,15 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def link_latest(run_dir: Path) -> None:
+    """Point ``<run_dir>/../latest`` at a new timestamped run folder (best effort)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    latest = run_dir.parent / "latest"
+    if latest.is_symlink() or not latest.exists():
+        latest.unlink(missing_ok=True)
+        latest.symlink_to(run_dir.name, target_is_directory=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if (args.config is None) == (args.resume is None):
@@ -72,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError(f"{run_dir}: run folder exists and is not empty (use --resume)")
         from agents.training import train
 
+        if args.resume is None and args.run_dir is None:
+            link_latest(run_dir)
         result = train(
             config, run_dir, resume=args.resume is not None, progress=not args.no_progress
         )

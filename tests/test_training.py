@@ -175,3 +175,59 @@ def test_help_documents_every_option():
     assert result.returncode == 0
     for option in ("--config", "--set", "--run-dir", "--resume", "Config reference"):
         assert option in result.stdout
+
+
+def _config_keys(model, prefix: str = "") -> list[str]:
+    from pydantic import BaseModel
+
+    keys = []
+    for name, field in model.model_fields.items():
+        if isinstance(field.annotation, type) and issubclass(field.annotation, BaseModel):
+            keys += _config_keys(field.annotation, f"{prefix}{name}.")
+        else:
+            keys.append(f"{prefix}{name}")
+    return keys
+
+
+def test_readme_config_reference_documents_every_key():
+    from agents.config import Config
+
+    readme = (ROOT / "README.md").read_text()
+    reference = readme[readme.index("## Config reference") :]
+    missing = [key for key in _config_keys(Config) if f"`{key}`" not in reference]
+    assert not missing, f"keys missing from the README's config reference: {missing}"
+
+
+def test_ctrl_c_saves_a_checkpoint_and_exits_cleanly(tmp_path):
+    """SIGINT during learning: exit code 0, a checkpoint with the step count, summary flagged."""
+    import signal
+    import time
+
+    run_dir = tmp_path / "run"
+    args = [
+        sys.executable,
+        str(ROOT / "train.py"),
+        "--config",
+        str(ROOT / "configs" / "smoke.yaml"),
+        "--run-dir",
+        str(run_dir),
+        "--set",
+        "train.total_timesteps=10000000",
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(
+        args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path
+    )
+    deadline = time.monotonic() + 120
+    while not list((run_dir / "checkpoints").glob("*/state.json")) and time.monotonic() < deadline:
+        time.sleep(0.5)  # wait for the first periodic checkpoint: training is under way
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err and "interrupted" in out
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["interrupted"] and summary["num_timesteps"] >= 2048
+    last = latest_checkpoint(run_dir / "checkpoints")
+    assert (
+        json.loads((last / "state.json").read_text())["num_timesteps"] == summary["num_timesteps"]
+    )

@@ -1,0 +1,462 @@
+"""Throughput of the snake simulator and env, against Gymnasium's MuJoCo ``Swimmer-v5``.
+
+    python benchmarks/bench_sim.py [--json] [--quick] [--budget S] [--repeats N]
+
+Everything is measured in ONE run, interleaved (repeat 1 of every benchmark, then repeat 2 of
+every benchmark, ...), so that the ratios against Swimmer-v5 are meaningful on a noisy machine.
+Each figure is the BEST of ``--repeats`` (default 3) timed windows of ``--budget`` wall seconds
+(default 1.6 s, 0.25 s with ``--quick``); the medians are in the JSON too (key ``median``).
+Numba compilation, env construction and the first steps are warm-up, never timed.
+
+Figures:
+
+* **Real-time factor (RTF)** = robot-seconds simulated per wall second
+  = B x simulated time / wall time. For the batched snake dynamics:
+  ``SnakeSimulator(SnakeParams(), B)`` tracking ``Gait.reference("lateral")``, default RK4 at
+  10 ms, advanced in chunks of ``advance(0.1)``, at B = 1, 64 and 256
+  (``snake_batched_rtf`` is B = 256; B >= 16 runs numba's parallel kernel on all threads).
+  ``snake_batched_rtf_1thread``: B = 256 again with ``numba.set_num_threads(1)``.
+  For Swimmer-v5 (one robot): ``swimmer_raw_rtf`` = env steps/s x ``env.unwrapped.dt``
+  (0.04 s).
+* **Env steps/s**: ``env.step`` calls per wall second of ONE env made with ``gymnasium.make``
+  (default wrappers), with pre-generated uniform random actions in [-1, 1] and a reset
+  whenever an episode ends (resets count in the time). ``SnakePathFollowing-v0`` at its default
+  control period (0.1 s per step), in ``action_mode="gait"`` (default) and ``"joint"``;
+  ``Swimmer-v5`` at its default frame skip.
+
+Targets (informational; the script exits 0 whether they pass or not):
+
+* ``snake_batched_rtf`` >= 3 x ``swimmer_raw_rtf``;
+* ``snake_env_steps_per_s`` >= 2,000 steps/s at the default control period.
+
+``--json`` prints exactly one JSON object on stdout; progress lines always go to stderr.
+On Linux each timed window also records how many CPUs OTHER processes kept busy meanwhile
+(``other_cpu_load``): the parallel figures drop sharply when another process holds a core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+if str(REPO_ROOT) not in sys.path:  # run from a checkout without installing it
+    sys.path.insert(0, str(REPO_ROOT))
+
+import gymnasium as gym  # noqa: E402
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+
+import envs  # noqa: E402, F401  (registers SnakePathFollowing-v0)
+from envs.snake.gait import Gait  # noqa: E402
+from envs.snake.params import SnakeParams  # noqa: E402
+from envs.snake.simulator import SnakeSimulator  # noqa: E402
+
+BATCH_SIZES = (1, 64, 256)
+CHUNK = 0.1  # [s] of simulated time per SnakeSimulator.advance call
+ENV_STEPS_PER_CLOCK_CHECK = 16
+N_ACTIONS = 8192  # pre-generated actions, cycled
+TARGET_RTF_RATIO = 3.0
+TARGET_ENV_STEPS_PER_S = 2000.0
+SNAKE_ID = "SnakePathFollowing-v0"
+SWIMMER_ID = "Swimmer-v5"
+NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which the table warns
+
+
+def log(message: str) -> None:
+    print(f"[bench] {message}", file=sys.stderr, flush=True)
+
+
+def _busy_cpu_seconds() -> float | None:
+    """CPU-seconds spent busy by the whole machine since boot (Linux /proc/stat), else None."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()[1:]
+        ticks = [int(x) for x in fields]
+    except (OSError, ValueError):
+        return None
+    idle = ticks[3] + (ticks[4] if len(ticks) > 4 else 0)  # idle + iowait
+    guest = sum(ticks[8:10])  # already counted in user / nice
+    return (sum(ticks) - idle - guest) / os.sysconf("SC_CLK_TCK")
+
+
+class LoadMeter:
+    """Average number of CPUs kept busy by OTHER processes while a timed window ran."""
+
+    def __enter__(self) -> LoadMeter:
+        self.machine0 = _busy_cpu_seconds()
+        self.own0 = sum(os.times()[:4])
+        self.wall0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        wall = time.perf_counter() - self.wall0
+        machine1 = _busy_cpu_seconds()
+        own = sum(os.times()[:4]) - self.own0
+        if self.machine0 is None or machine1 is None or wall <= 0:
+            self.other_cpus = None
+        else:  # clock-tick resolution: +-0.01 s per CPU
+            self.other_cpus = max(0.0, (machine1 - self.machine0 - own) / wall)
+
+
+# ---- benchmarks: each is set up (and warmed up) once, then timed repeatedly -------------------
+class SimBench:
+    """RTF of the batched dynamics: B robots advanced in chunks of CHUNK seconds.
+
+    ``threads``: numba threads for the timed windows (None: numba's default, all CPUs).
+    """
+
+    def __init__(self, batch_size: int, threads: int | None = None) -> None:
+        self.batch_size = batch_size
+        self.threads = threads
+        self.gait = Gait.reference("lateral")
+        self.sim = SnakeSimulator(SnakeParams(), batch_size)
+        self._restart()
+        self.sim.advance(CHUNK)  # numba compilation (or cache load) of the kernel for this B
+        self.integrator, self.dt = self.sim.integrator, self.sim.dt
+
+    def _restart(self) -> None:
+        self.sim.reset()
+        self.sim.set_gait(self.gait)
+
+    def run(self, budget: float) -> dict:
+        if self.threads is None:
+            return self._run(budget)
+        default = numba.get_num_threads()
+        numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            return self._run(budget)
+        finally:
+            numba.set_num_threads(default)
+
+    def _run(self, budget: float) -> dict:
+        self._restart()
+        sim = self.sim
+        t_sim0 = float(sim.time[0])
+        start = time.perf_counter()
+        deadline = start + budget
+        calls = 0
+        while True:
+            sim.advance(CHUNK)
+            calls += 1
+            now = time.perf_counter()
+            if now >= deadline:
+                break
+        wall = now - start
+        simulated = float(sim.time[0]) - t_sim0
+        if not sim.is_finite().all():
+            raise RuntimeError(f"snake simulation diverged at B = {self.batch_size}")
+        return {"value": self.batch_size * simulated / wall, "calls": calls, "wall_s": wall}
+
+
+class EnvBench:
+    """Steps/s of one gym.make env with pre-generated random actions, resetting at episode ends."""
+
+    def __init__(self, env_id: str, seed: int, **kwargs) -> None:
+        self.env = gym.make(env_id, **kwargs)
+        self.env_id = env_id
+        self.dt = float(
+            getattr(self.env.unwrapped, "dt", None) or self.env.unwrapped.control_period
+        )
+        space = self.env.action_space
+        rng = np.random.default_rng(seed)
+        self.actions = rng.uniform(-1.0, 1.0, (N_ACTIONS, *space.shape)).astype(space.dtype)
+        self.seed = seed
+        self.index = 0
+        self.env.reset(seed=seed)
+        for _ in range(50):  # warm-up: first calls, caches, the env checker's first-step checks
+            self._step()
+
+    def _step(self) -> bool:
+        action = self.actions[self.index]
+        self.index = (self.index + 1) % N_ACTIONS
+        _, _, terminated, truncated, _ = self.env.step(action)
+        if terminated or truncated:
+            self.env.reset()
+            return True
+        return False
+
+    def run(self, budget: float) -> dict:
+        self.env.reset()
+        step = self._step
+        steps = resets = 0
+        start = time.perf_counter()
+        deadline = start + budget
+        while True:
+            for _ in range(ENV_STEPS_PER_CLOCK_CHECK):
+                resets += step()
+            steps += ENV_STEPS_PER_CLOCK_CHECK
+            now = time.perf_counter()
+            if now >= deadline:
+                break
+        wall = now - start
+        return {"value": steps / wall, "steps": steps, "resets": resets, "wall_s": wall}
+
+    def close(self) -> None:
+        self.env.close()
+
+
+# ---- driver ----------------------------------------------------------------------------------
+def git_revision() -> str | None:
+    try:
+        rev = subprocess.run(
+            ["git", "-C", str(REPO_ROOT), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(REPO_ROOT), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev + ("-dirty" if dirty else "")
+
+
+def measure(budget: float, repeats: int) -> dict:
+    t_start = time.perf_counter()
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
+    log("warm-up: numba kernels, env construction ...")
+    benches: dict[str, Callable[[float], dict]] = {}
+    sims = {b: SimBench(b) for b in BATCH_SIZES}
+    for b, bench in sims.items():
+        benches[f"snake_batched_b{b}"] = bench.run
+    # The same B = 256 kernel on ONE numba thread: what the batching alone buys, and a figure
+    # that other processes on the machine disturb far less.
+    benches[f"snake_batched_b{BATCH_SIZES[-1]}_1thread"] = SimBench(BATCH_SIZES[-1], 1).run
+    snake = EnvBench(SNAKE_ID, seed=0)
+    snake_joint = EnvBench(SNAKE_ID, seed=1, action_mode="joint")
+    swimmer = EnvBench(SWIMMER_ID, seed=2)
+    benches["snake_env"] = snake.run
+    benches["snake_env_joint"] = snake_joint.run
+    benches["swimmer_env"] = swimmer.run
+    log(f"warm-up done in {time.perf_counter() - t_start:.1f} s")
+
+    samples: dict[str, list[dict]] = {name: [] for name in benches}
+    for r in range(repeats):  # interleaved: machine noise hits every benchmark alike
+        for name, run in benches.items():
+            with LoadMeter() as meter:
+                sample = run(budget)
+            sample["other_cpus"] = meter.other_cpus
+            samples[name].append(sample)
+            load = (
+                ""
+                if meter.other_cpus is None
+                else f"  (other processes: {meter.other_cpus:.2f} CPUs)"
+            )
+            log(f"repeat {r + 1}/{repeats} {name:<26} {sample['value']:>10.0f}{load}")
+    for env in (snake, snake_joint, swimmer):
+        env.close()
+
+    best = {name: max(s["value"] for s in runs) for name, runs in samples.items()}
+    median = {name: statistics.median(s["value"] for s in runs) for name, runs in samples.items()}
+
+    def figures(v: dict) -> dict:
+        swimmer_rtf = v["swimmer_env"] * swimmer.dt
+        return {
+            "snake_batched_rtf": v["snake_batched_b256"],
+            "snake_batched_rtf_b1": v["snake_batched_b1"],
+            "snake_batched_rtf_b64": v["snake_batched_b64"],
+            "snake_batched_rtf_1thread": v["snake_batched_b256_1thread"],
+            "snake_env_steps_per_s": v["snake_env"],
+            "snake_env_rtf": v["snake_env"] * snake.dt,
+            "snake_env_joint_steps_per_s": v["snake_env_joint"],
+            "swimmer_raw_rtf": swimmer_rtf,
+            "swimmer_env_steps_per_s": v["swimmer_env"],
+            "ratio_batched_rtf_vs_swimmer": v["snake_batched_b256"] / swimmer_rtf,
+            "ratio_batched_rtf_1thread_vs_swimmer": v["snake_batched_b256_1thread"] / swimmer_rtf,
+            "ratio_env_steps_vs_swimmer": v["snake_env"] / v["swimmer_env"],
+            "ratio_env_rtf_vs_swimmer": v["snake_env"] * snake.dt / swimmer_rtf,
+        }
+
+    result = figures(best)
+    targets = {
+        "batched_rtf_ge_3x_swimmer": result["ratio_batched_rtf_vs_swimmer"] >= TARGET_RTF_RATIO,
+        "env_steps_ge_2000_per_s": result["snake_env_steps_per_s"] >= TARGET_ENV_STEPS_PER_S,
+    }
+    resets = {
+        name: sum(s["resets"] for s in runs)
+        for name, runs in samples.items()
+        if runs and "resets" in runs[0]
+    }
+    sim0 = sims[BATCH_SIZES[0]]
+    result.update(
+        {
+            "targets": {
+                "batched_rtf_ratio_min": TARGET_RTF_RATIO,
+                "env_steps_per_s_min": TARGET_ENV_STEPS_PER_S,
+                "pass": targets,
+            },
+            "median": figures(median),
+            "samples": {name: [s["value"] for s in runs] for name, runs in samples.items()},
+            "resets_in_timed_windows": resets,
+            # Mean number of CPUs other processes kept busy during each timed window (Linux).
+            "other_cpu_load": {
+                name: [s["other_cpus"] for s in runs] for name, runs in samples.items()
+            },
+            "meta": {
+                "timestamp": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+                "rtf_definition": "robot-seconds simulated per wall second "
+                "(B x simulated time / wall time)",
+                "statistic": f"best of {repeats} interleaved repeats (median under 'median')",
+                "budget_s_per_repeat": budget,
+                "repeats": repeats,
+                "batch_sizes": list(BATCH_SIZES),
+                "advance_chunk_s": CHUNK,
+                "snake_integrator": sim0.integrator,
+                "snake_integration_step_s": sim0.dt,
+                "snake_env_control_period_s": snake.dt,
+                "swimmer_dt_s": swimmer.dt,
+                "numba_threads": numba.get_num_threads(),
+                "numba_threading_layer": _threading_layer(),
+                "cpu_count": os.cpu_count(),
+                "load_average_before": list(load_before) if load_before else None,
+                "max_other_cpu_load": max(
+                    (
+                        s["other_cpus"]
+                        for runs in samples.values()
+                        for s in runs
+                        if s["other_cpus"] is not None
+                    ),
+                    default=None,
+                ),
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+                "numba": numba.__version__,
+                "gymnasium": gym.__version__,
+                "mujoco": _mujoco_version(),
+                "platform": platform.platform(),
+                "git": git_revision(),
+                "total_run_s": round(time.perf_counter() - t_start, 1),
+            },
+        }
+    )
+    return result
+
+
+def _threading_layer() -> str | None:
+    try:
+        return numba.threading_layer()
+    except ValueError:  # no parallel kernel ran
+        return None
+
+
+def _mujoco_version() -> str | None:
+    try:
+        import mujoco
+
+        return mujoco.__version__
+    except ImportError:
+        return None
+
+
+def print_table(r: dict) -> None:
+    m = r["meta"]
+    rows = [
+        ("snake batched RTF, B = 1", r["snake_batched_rtf_b1"], "robot-s/s"),
+        ("snake batched RTF, B = 64", r["snake_batched_rtf_b64"], "robot-s/s"),
+        ("snake batched RTF, B = 256", r["snake_batched_rtf"], "robot-s/s"),
+        ("  same, 1 numba thread", r["snake_batched_rtf_1thread"], "robot-s/s"),
+        ("Swimmer-v5 raw RTF", r["swimmer_raw_rtf"], "robot-s/s"),
+        ("snake env step (gait actions)", r["snake_env_steps_per_s"], "steps/s"),
+        ("snake env step (joint actions)", r["snake_env_joint_steps_per_s"], "steps/s"),
+        ("Swimmer-v5 env step", r["swimmer_env_steps_per_s"], "steps/s"),
+        ("snake env RTF (steps/s x 0.1 s)", r["snake_env_rtf"], "robot-s/s"),
+    ]
+    med = r["median"]
+    keys = [
+        "snake_batched_rtf_b1",
+        "snake_batched_rtf_b64",
+        "snake_batched_rtf",
+        "snake_batched_rtf_1thread",
+        "swimmer_raw_rtf",
+        "snake_env_steps_per_s",
+        "snake_env_joint_steps_per_s",
+        "swimmer_env_steps_per_s",
+        "snake_env_rtf",
+    ]
+    print(f"{m['statistic']}, {m['budget_s_per_repeat']} s each; {m['timestamp']}")
+    print(
+        f"numba {m['numba']} ({m['numba_threads']} threads, {m['numba_threading_layer']}), "
+        f"{m['cpu_count']} CPUs, gymnasium {m['gymnasium']}, mujoco {m['mujoco']}, git {m['git']}"
+    )
+    print("RTF = robot-seconds simulated per wall second (B x simulated time / wall time)")
+    print(
+        f"snake: {m['snake_integrator']} at {m['snake_integration_step_s'] * 1e3:g} ms, "
+        f"advance({m['advance_chunk_s']}) chunks; env control period "
+        f"{m['snake_env_control_period_s']} s; Swimmer-v5 dt {m['swimmer_dt_s']} s"
+    )
+    print()
+    print(f"{'figure':<34}{'best':>12}{'median':>12}  unit")
+    for (label, value, unit), key in zip(rows, keys, strict=True):
+        print(f"{label:<34}{value:>12,.0f}{med[key]:>12,.0f}  {unit}")
+    print()
+    print(f"{'ratio vs Swimmer-v5':<34}{'best':>12}{'median':>12}")
+    for label, key in (
+        ("batched RTF (B = 256) / raw RTF", "ratio_batched_rtf_vs_swimmer"),
+        ("  same, 1 numba thread", "ratio_batched_rtf_1thread_vs_swimmer"),
+        ("env steps/s / env steps/s", "ratio_env_steps_vs_swimmer"),
+        ("env RTF / raw RTF", "ratio_env_rtf_vs_swimmer"),
+    ):
+        print(f"{label:<34}{r[key]:>12.2f}{med[key]:>12.2f}")
+    print()
+    t = r["targets"]
+    checks = (
+        (
+            f"batched RTF >= {t['batched_rtf_ratio_min']:g} x Swimmer-v5 raw RTF",
+            f"{r['ratio_batched_rtf_vs_swimmer']:.2f} x",
+            t["pass"]["batched_rtf_ge_3x_swimmer"],
+        ),
+        (
+            f"single-env step >= {t['env_steps_per_s_min']:,.0f} steps/s (0.1 s control)",
+            f"{r['snake_env_steps_per_s']:,.0f} steps/s",
+            t["pass"]["env_steps_ge_2000_per_s"],
+        ),
+    )
+    print("targets (informational)")
+    for label, value, ok in checks:
+        print(f"  {'PASS' if ok else 'FAIL'}  {label:<52} {value}")
+    busy = m["max_other_cpu_load"]
+    if busy is not None and busy > NOISY_OTHER_CPUS:
+        print(
+            f"note: other processes kept up to {busy:.2f} of {m['cpu_count']} CPUs busy during "
+            "some timed windows; the parallel (B >= 16) figures suffer most (see 'median')"
+        )
+    print(f"total run {m['total_run_s']} s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.add_argument("--quick", action="store_true", help="short windows (~10 s in all)")
+    parser.add_argument("--budget", type=float, help="wall seconds per timed window")
+    parser.add_argument("--repeats", type=int, default=3, help="timed windows per figure")
+    args = parser.parse_args(argv)
+    budget = args.budget if args.budget is not None else (0.25 if args.quick else 1.6)
+    if not (budget > 0 and math.isfinite(budget)) or args.repeats < 1:
+        parser.error("--budget must be > 0 and --repeats >= 1")
+    result = measure(budget, args.repeats)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print_table(result)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
