@@ -116,27 +116,18 @@ def pfl_accelerations(
     Jt = P[P_J] + P[P_LAM1]
     lam2 = P[P_LAM2]
     lam3 = P[P_LAM3]
-    s = np.empty(n)
-    c = np.empty(n)
-    mxx = np.empty(n)
-    mxy = np.empty(n)
-    myy = np.empty(n)
-    fxr = np.empty(n)
-    fyr = np.empty(n)
+    # One scratch block (its rows are the link-wise work vectors): a single allocation.
+    work = np.empty((18, n))
+    s, c, mxx, mxy, myy, fxr, fyr = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     _fluid_terms(theta, dtheta, dpx, dpy, P, K, vx_cur, vy_cur, s, c, mxx, mxy, myy, fxr, fyr)
 
-    th0 = np.empty(n)  # theta_ddot for beta = 0: D^T (D D^T)^-1 u_bar
+    th0 = work[7]  # theta_ddot for beta = 0: D^T (D D^T)^-1 u_bar
     for i in range(n):
         acc = 0.0
         for k in range(n - 1):
             acc += joint_to_link[i, k] * ubar[k]
         th0[i] = acc
-    gx0 = np.empty(n)
-    gxb = np.empty(n)
-    gy0 = np.empty(n)
-    gyb = np.empty(n)
-    ax = np.empty(n)
-    ay = np.empty(n)
+    gx0, gxb, gy0, gyb, ax, ay = work[8], work[9], work[10], work[11], work[12], work[13]
     a11 = n * Jt
     a12 = a13 = a21 = a22 = a23 = a31 = a32 = a33 = 0.0
     b1 = b2 = b3 = 0.0
@@ -191,13 +182,12 @@ def pfl_accelerations(
         a11 * (a22 * b3 - b2 * a32) - a12 * (a21 * b3 - b2 * a31) + b1 * (a21 * a32 - a22 * a31)
     ) / det
 
-    gx = np.empty(n)
-    gy = np.empty(n)
+    gx, gy = work[14], work[15]
     for i in range(n):
         ddtheta[i] = th0[i] + beta
         gx[i] = gx0[i] + beta * gxb[i] + ddpx * mxx[i] + ddpy * mxy[i]
         gy[i] = gy0[i] + beta * gyb[i] + ddpx * mxy[i] + ddpy * myy[i]
-    r = np.empty(n)  # D^T u, from the link torque equations of spec §4
+    r = work[16]  # D^T u, from the link torque equations of spec §4
     for i in range(n):
         kgx = 0.0
         kgy = 0.0
@@ -229,21 +219,15 @@ def torque_accelerations(theta, dtheta, dpx, dpy, u, P, K, vx_cur, vy_cur, ddthe
     Jt = P[P_J] + P[P_LAM1]
     lam2 = P[P_LAM2]
     lam3 = P[P_LAM3]
-    s = np.empty(n)
-    c = np.empty(n)
-    mxx = np.empty(n)
-    mxy = np.empty(n)
-    myy = np.empty(n)
-    fxr = np.empty(n)
-    fyr = np.empty(n)
+    work = np.empty((9, n))
+    s, c, mxx, mxy, myy, fxr, fyr = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     _fluid_terms(theta, dtheta, dpx, dpy, P, K, vx_cur, vy_cur, s, c, mxx, mxy, myy, fxr, fyr)
 
     q = n + 2
     # dG/dq_ddot (n x q) and the constant parts of G_x, G_y.
     gxq = np.zeros((n, q))
     gyq = np.zeros((n, q))
-    gx0 = np.empty(n)
-    gy0 = np.empty(n)
+    gx0, gy0 = work[7], work[8]
     for i in range(n):
         x0 = 0.0
         y0 = 0.0
