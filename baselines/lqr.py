@@ -1,0 +1,308 @@
+"""LQR waypoint controller for the batoid (spec §4, thesis 2.4.2): design core and controller.
+
+Linearization (spec §4) about straight-line motion in the frame of the current segment:
+psi0 = 0, dx0 = v0, dy0 = dpsi0 = 0, F_L0 = F_R0 = u0 with 2 u0 cos(phi) = k A_x v0^2; the
+Jacobians (:func:`envs.batoid.dynamics.straight_line_jacobians`, thesis drag form) do not
+depend on position, so one gain serves every straight segment. The regulated deviation is
+
+    z = [dx_s - v0, e, de, psi_e, dpsi]
+
+(along-track speed error, cross-track error and rate, heading error, yaw rate; the
+along-track position is not regulated), all in the segment frame (x_s along the segment, e to
+its left, psi_e = psi - segment heading wrapped to [-pi, pi)). The continuous LQR
+``K = R^-1 B^T P`` (P from ``scipy.linalg.solve_continuous_are``) gives the fin forces
+``F = u0 - K z``, saturated to [0, F_max] (the fins only push). The segment switches when the
+robot passes the normal line through the segment's end waypoint or enters its acceptance
+circle.
+
+Weights (:class:`LQRConfig`, Bryson's rule: 1 / (acceptable deviation)^2): speed error
+0.05 m/s, cross-track 0.25 m, cross-track rate 0.05 m/s, heading 0.5 rad, yaw rate 0.1 rad/s,
+fin force 0.1 N (slowest closed-loop poles -0.043 +- 0.043j 1/s). The design speed
+v0 = 0.15 m/s (0.25 DL/s) is below the top speed (0.21 m/s): at v0 the fins can still give
+~1.3 N each at 30 deg / 1.4 Hz (the thrust map), far above u0 = 8.4 mN, which leaves room to
+steer; ``max_force`` = 1 N per fin is about that capacity.
+
+The cross-track is steered only through the heading: the lateral acceleration per radian of
+heading is k A_x v0^2 / M (1.9 mm/s^2 at v0), so the cross-track loop is slow (tens of
+seconds), and nothing in the straight-line design anticipates corners. The same weakness
+makes the linear law ask for absurd headings when the cross-track rate is large (just after a
+corner the whole velocity is cross-track: 0.15 m/s asks for ~6 rad), and past +-pi the wrapped
+heading error flips sign and the robot spins. So the cross-track part of the command is
+limited to what a heading error of ``max_heading_command`` (90 deg: at most perpendicular to
+the segment, towards it) would ask; inside that range the law is the plain LQR.
+
+Two ways in: :func:`regulation_forces` is the law as a function of exactly the quantities an
+env observation holds (segment-frame cross-track and heading errors, body-frame velocities,
+yaw rate), so a policy wrapper is thin; :class:`LQRWaypointController` adds the segment
+bookkeeping on the true ground-frame state, and :meth:`LQRWaypointController.gait` turns the
+forces into per-fin gaits (A, f) through the thrust-map inversion ("gait" mode).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_continuous_are
+
+from envs.batoid.dynamics import (
+    DPSI,
+    DX,
+    DY,
+    PSI,
+    X,
+    Y,
+    body_velocity,
+    nominal_fin_force,
+    straight_line_jacobians,
+)
+from envs.batoid.params import BodyParams
+from envs.batoid.thrust import FinThrustMap, GaitBounds
+
+# Rows of the regulated state z: the body state without the along-track position.
+REGULATED = (DX, Y, DY, PSI, DPSI)
+
+
+@dataclass(frozen=True)
+class LQRConfig:
+    """Design speed, weights and limits of the LQR waypoint controller (SI)."""
+
+    design_speed: float = 0.15  # v0 [m/s]
+    # Acceptable deviations of z = [dx - v0, e, de, psi_e, dpsi] (Q = diag(1 / dev^2)).
+    state_deviation: tuple[float, float, float, float, float] = (0.05, 0.25, 0.05, 0.5, 0.1)
+    force_deviation: float = 0.1  # acceptable force deviation per fin [N] (R = I / dev^2)
+    max_force: float = 1.0  # upper force limit per fin [N] (also capped by the thrust map)
+    acceptance_radius: float = 0.5  # waypoint acceptance circle [m]
+    max_heading_command: float = math.radians(90.0)  # limit of the cross-track action [rad]
+    drag_form: str = "thesis"  # linearization (the body form's is not controllable)
+
+    def __post_init__(self) -> None:
+        for name in (
+            "design_speed",
+            "force_deviation",
+            "max_force",
+            "acceptance_radius",
+            "max_heading_command",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"LQRConfig.{name} must be finite and > 0 (got {value!r})")
+        dev = self.state_deviation
+        if len(dev) != len(REGULATED) or not all(math.isfinite(d) and d > 0 for d in dev):
+            raise ValueError(
+                f"LQRConfig.state_deviation must be {len(REGULATED)} finite numbers > 0 "
+                f"(got {dev!r})"
+            )
+
+    @property
+    def Q(self) -> np.ndarray:
+        return np.diag(1.0 / np.square(self.state_deviation))
+
+    @property
+    def R(self) -> np.ndarray:
+        return np.eye(2) / self.force_deviation**2
+
+
+@dataclass(frozen=True)
+class LQRDesign:
+    """The linear model about straight-line motion at v0 and its LQR gain."""
+
+    design_speed: float  # v0 [m/s]
+    nominal_force: float  # u0 per fin [N]
+    A: np.ndarray  # (5, 5), rows/columns REGULATED
+    B: np.ndarray  # (5, 2)
+    K: np.ndarray  # (2, 5), F = u0 - K z
+    closed_loop_poles: np.ndarray  # eigenvalues of A - B K [1/s]
+    max_heading_command: float  # limit of the cross-track action, as a heading [rad]
+
+
+def design_lqr(body: BodyParams | None = None, config: LQRConfig | None = None) -> LQRDesign:
+    """Linearize (spec §4), drop the along-track position, solve the continuous ARE."""
+    body = body or BodyParams()
+    cfg = config or LQRConfig()
+    v0 = cfg.design_speed
+    a_full, b_full = straight_line_jacobians(body, v0, cfg.drag_form)
+    idx = np.array(REGULATED)
+    a, b = a_full[np.ix_(idx, idx)], b_full[idx]
+    ctrb = np.hstack([np.linalg.matrix_power(a, i) @ b for i in range(len(idx))])
+    if np.linalg.matrix_rank(ctrb) < len(idx):
+        raise ValueError(
+            f"the straight-line linearization ({cfg.drag_form!r} drag, phi = {body.phi:g}) is "
+            "not controllable: the cross-track cannot be steered to first order"
+        )
+    p = solve_continuous_are(a, b, cfg.Q, cfg.R)
+    k = np.linalg.solve(cfg.R, b.T @ p)
+    poles = np.linalg.eigvals(a - b @ k)
+    return LQRDesign(v0, nominal_fin_force(body, v0), a, b, k, poles, cfg.max_heading_command)
+
+
+def regulated_state(
+    cross_track: np.ndarray | float,
+    heading_error: np.ndarray | float,
+    surge: np.ndarray | float,
+    sway: np.ndarray | float,
+    yaw_rate: np.ndarray | float,
+    design_speed: float,
+) -> np.ndarray:
+    """z = [dx_s - v0, e, de, psi_e, dpsi] (..., 5) from observation-level quantities.
+
+    The segment-frame velocity is the body velocity (surge, sway) rotated by the heading error.
+    """
+    c, s = np.cos(heading_error), np.sin(heading_error)
+    along = surge * c - sway * s
+    across = surge * s + sway * c
+    return np.stack(
+        np.broadcast_arrays(along - design_speed, cross_track, across, heading_error, yaw_rate),
+        axis=-1,
+    )
+
+
+def regulation_forces(
+    design: LQRDesign,
+    cross_track: np.ndarray | float,
+    heading_error: np.ndarray | float,
+    surge: np.ndarray | float,
+    sway: np.ndarray | float,
+    yaw_rate: np.ndarray | float,
+    max_force: np.ndarray | float,
+) -> np.ndarray:
+    """Fin forces [F_L, F_R] (..., 2) = clip(u0 - K z, 0, max_force) [N].
+
+    Conventions: cross_track > 0 left of the segment (seen along it), heading_error = psi -
+    segment heading in [-pi, pi), surge/sway body-frame [m/s], yaw rate [rad/s].
+    """
+    z = regulated_state(cross_track, heading_error, surge, sway, yaw_rate, design.design_speed)
+    k = design.K
+    # The cross-track part of the command, limited to what a heading error of
+    # +-max_heading_command would ask (see LQRConfig.max_heading_command).
+    cross = z[..., 1:3] @ k[:, 1:3].T
+    limit = np.abs(k[:, 3]) * design.max_heading_command
+    forces = (
+        design.nominal_force - z[..., [0, 3, 4]] @ k[:, [0, 3, 4]].T - np.clip(cross, -limit, limit)
+    )
+    return np.clip(forces, 0.0, np.asarray(max_force, dtype=float)[..., None])
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
+    """Angle in [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class SegmentErrors:
+    """The robot relative to the current segment (the quantities an observation holds)."""
+
+    along_track: float  # distance along the segment from its start [m]
+    cross_track: float  # > 0 left of the segment [m]
+    heading_error: float  # psi - segment heading [rad]
+    surge: float  # body-frame [m/s]
+    sway: float  # body-frame [m/s]
+    yaw_rate: float  # [rad/s]
+
+
+class LQRWaypointController:
+    """Follows the polyline through ``waypoints`` (N, 2) with the LQR of spec §4.
+
+    Works on the true ground-frame state [x, dx, y, dy, psi, dpsi] of one robot. The upper
+    force limit is ``config.max_force``, and with a ``thrust_map`` also what the fins can give
+    at the current surge speed on the map's inversion path (what the gait mode can realize).
+    """
+
+    def __init__(
+        self,
+        waypoints: np.ndarray,
+        body: BodyParams | None = None,
+        config: LQRConfig | None = None,
+        thrust_map: FinThrustMap | None = None,
+        gait_bounds: GaitBounds | None = None,
+    ) -> None:
+        w = np.asarray(waypoints, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 2 or len(w) < 2:
+            raise ValueError(f"waypoints must have shape (N >= 2, 2) (got {w.shape})")
+        lengths = np.linalg.norm(np.diff(w, axis=0), axis=1)
+        if np.any(lengths <= 0) or not np.all(np.isfinite(w)):
+            raise ValueError("waypoints must be finite and consecutive ones distinct")
+        self.waypoints = w
+        self.body = body or BodyParams()
+        self.config = config or LQRConfig()
+        self.design = design_lqr(self.body, self.config)
+        self.thrust_map = thrust_map
+        self.gait_bounds = gait_bounds or GaitBounds()
+        self._tangents = np.diff(w, axis=0) / lengths[:, None]
+        self._lengths = lengths
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the first segment."""
+        self.segment = 0
+        self.finished = False
+
+    def _errors_on(self, i: int, state: np.ndarray) -> SegmentErrors:
+        t = self._tangents[i]
+        d = np.array([state[X], state[Y]]) - self.waypoints[i]
+        surge, sway = body_velocity(state[None])
+        return SegmentErrors(
+            along_track=float(d @ t),
+            cross_track=float(t[0] * d[1] - t[1] * d[0]),
+            heading_error=float(wrap_angle(state[PSI] - math.atan2(t[1], t[0]))),
+            surge=float(surge[0]),
+            sway=float(sway[0]),
+            yaw_rate=float(state[DPSI]),
+        )
+
+    def update_segment(self, state: np.ndarray) -> SegmentErrors:
+        """Advance past every waypoint reached (normal line or acceptance circle); errors."""
+        while True:
+            err = self._errors_on(self.segment, state)
+            end = self.waypoints[self.segment + 1]
+            reached = err.along_track >= self._lengths[self.segment] or (
+                math.hypot(state[X] - end[0], state[Y] - end[1]) <= self.config.acceptance_radius
+            )
+            if not reached or self.finished:
+                return err
+            if self.segment + 1 == len(self._lengths):
+                self.finished = True  # keep regulating on the extension of the last segment
+                return err
+            self.segment += 1
+
+    def force_limit(self, surge: float) -> float:
+        """Upper force limit per fin at this surge speed [N]."""
+        if self.thrust_map is None:
+            return self.config.max_force
+        cap = float(self.thrust_map.max_force(surge, self.gait_bounds))
+        return min(self.config.max_force, cap)
+
+    def _control(self, state: np.ndarray) -> tuple[np.ndarray, SegmentErrors]:
+        e = self.update_segment(np.asarray(state, dtype=float))
+        forces = regulation_forces(
+            self.design,
+            e.cross_track,
+            e.heading_error,
+            e.surge,
+            e.sway,
+            e.yaw_rate,
+            self.force_limit(e.surge),
+        )
+        return forces, e
+
+    def forces(self, state: np.ndarray) -> np.ndarray:
+        """Fin forces [F_L, F_R] [N] for the ground-frame state (6,) ("force" mode)."""
+        return self._control(state)[0]
+
+    def gait(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per-fin (A [rad], f [Hz]) realizing :meth:`forces` at the current surge ("gait" mode)."""
+        if self.thrust_map is None:
+            raise ValueError("gait mode needs a thrust_map")
+        forces, e = self._control(state)
+        return forces_to_gait(forces, e.surge, self.thrust_map, self.gait_bounds)
+
+
+def forces_to_gait(
+    forces: np.ndarray,
+    surge: np.ndarray | float,
+    thrust_map: FinThrustMap,
+    bounds: GaitBounds | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-fin gaits (A, f) giving ``forces`` (..., 2) at ``surge`` (...,) via the thrust map."""
+    return thrust_map.gait_for_force(forces, np.asarray(surge, dtype=float)[..., None], bounds)

@@ -1,0 +1,199 @@
+"""3-DOF surface model of the batoid body (surge, sway, yaw), batched over a leading axis.
+
+Spec: ``shared/spec/batoid.md`` §3 (thesis 2.4.1, appendix C). State of one robot, in the
+ground frame::
+
+    x = [x, dx, y, dy, psi, dpsi]          input u = [F_L, F_R] (fin forces, N)
+
+arrays of shape (B, 6) and (B, 2). With ``M = m + m_a``, ``k = rho C_D / 2``:
+
+    M ddx     = F_L cos(psi - phi) + F_R cos(psi + phi) - k (A_x|cos psi| + A_y|sin psi|) dx|dx|
+    M ddy     = F_L sin(psi - phi) + F_R sin(psi + phi) - k (A_x|sin psi| + A_y|cos psi|) dy|dy|
+    I_zz ddpsi = R (F_R - F_L) - k A_psi dpsi|dpsi|
+
+(``drag_form="thesis"``, the default; the drag is signed so it always opposes motion). The
+``"body"`` form applies the drag in the body frame instead, ``-k A_x u|u|`` in surge and
+``-k A_y v|v|`` in sway with ``(u, v)`` the body-frame velocity; both agree at psi = 0.
+
+The right-hand side is compiled with numba (one loop over the batch): a single-robot RK4 step
+through :func:`envs.common.integrators.rk4_step` costs ~8 us this way against ~80 us in plain
+numpy (most of what is left is the integrator's own array arithmetic), ~25 us when the forces
+come from the thrust map at every stage (:meth:`envs.batoid.thrust.FinThrustMap.force_law`).
+:func:`straight_line_jacobians` gives the analytic linearization about straight-line motion
+that the LQR of spec §4 uses.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+from envs.batoid.params import BodyParams
+from envs.common.integrators import rk4_step
+
+DRAG_FORMS = {"thesis": 0, "body": 1}
+STATE_SIZE = 6
+# State indices.
+X, DX, Y, DY, PSI, DPSI = range(STATE_SIZE)
+# Order of the packed parameter vector of the compiled kernel.
+P_M, P_K, P_AX, P_AY, P_APSI, P_IZZ, P_R, P_PHI = range(8)
+
+# Fin forces: an array (B, 2) held over the step, or a function of the state (e.g. a thrust
+# map evaluated at the current surge speed, see envs.batoid.thrust.FinThrustMap.force_law).
+ForceInput = np.ndarray | Callable[[np.ndarray], np.ndarray]
+
+
+def _check_drag_form(drag_form: str) -> int:
+    if drag_form not in DRAG_FORMS:
+        raise ValueError(f"drag_form must be one of {sorted(DRAG_FORMS)} (got {drag_form!r})")
+    return DRAG_FORMS[drag_form]
+
+
+def parameter_vector(params: BodyParams) -> np.ndarray:
+    """Packed scalars for the compiled kernel (order fixed by the ``P_*`` indices)."""
+    return np.array(
+        [
+            params.total_mass,
+            params.drag_factor,
+            params.A_x,
+            params.A_y,
+            params.A_psi,
+            params.I_zz,
+            params.R,
+            params.phi,
+        ]
+    )
+
+
+@njit(cache=True)
+def _derivative_kernel(y, forces, P, drag_form, out):
+    """dx/dt of spec §3 for every row of ``y`` into ``out``."""
+    M = P[P_M]
+    k = P[P_K]
+    a_x = P[P_AX]
+    a_y = P[P_AY]
+    phi = P[P_PHI]
+    for b in range(y.shape[0]):
+        dx = y[b, DX]
+        dy = y[b, DY]
+        psi = y[b, PSI]
+        dpsi = y[b, DPSI]
+        f_l = forces[b, 0]
+        f_r = forces[b, 1]
+        c = math.cos(psi)
+        s = math.sin(psi)
+        if drag_form == 0:
+            # Thesis form: ground-frame drag with orientation-weighted areas.
+            fx = f_l * math.cos(psi - phi) + f_r * math.cos(psi + phi)
+            fx -= k * (a_x * abs(c) + a_y * abs(s)) * dx * abs(dx)
+            fy = f_l * math.sin(psi - phi) + f_r * math.sin(psi + phi)
+            fy -= k * (a_x * abs(s) + a_y * abs(c)) * dy * abs(dy)
+        else:
+            # Body form: fin forces (cos phi, -+sin phi) and drag in the body frame, rotated.
+            u = dx * c + dy * s
+            v = -dx * s + dy * c
+            fu = (f_l + f_r) * math.cos(phi) - k * a_x * u * abs(u)
+            fv = (f_r - f_l) * math.sin(phi) - k * a_y * v * abs(v)
+            fx = fu * c - fv * s
+            fy = fu * s + fv * c
+        out[b, X] = dx
+        out[b, DX] = fx / M
+        out[b, Y] = dy
+        out[b, DY] = fy / M
+        out[b, PSI] = dpsi
+        out[b, DPSI] = (P[P_R] * (f_r - f_l) - k * P[P_APSI] * dpsi * abs(dpsi)) / P[P_IZZ]
+
+
+def surge_speed(state: np.ndarray) -> np.ndarray:
+    """Body-frame surge speed u = dx cos(psi) + dy sin(psi) [m/s], shape (B,)."""
+    psi = state[:, PSI]
+    return state[:, DX] * np.cos(psi) + state[:, DY] * np.sin(psi)
+
+
+def body_velocity(state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Surge and sway speeds (u, v) in the body frame [m/s], each of shape (B,)."""
+    psi = state[:, PSI]
+    return surge_speed(state), -state[:, DX] * np.sin(psi) + state[:, DY] * np.cos(psi)
+
+
+class BatoidBody:
+    """The compiled model of spec §3 for one parameter set and drag form, batched over robots."""
+
+    def __init__(self, params: BodyParams | None = None, drag_form: str = "thesis") -> None:
+        self.params = params or BodyParams()
+        self.drag_form = drag_form
+        self._form = _check_drag_form(drag_form)
+        self._P = parameter_vector(self.params)
+
+    def derivative(self, state: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        """dx/dt, shape (B, 6), for states (B, 6) and fin forces (B, 2) [N]."""
+        out = np.empty_like(state)
+        _derivative_kernel(state, forces, self._P, self._form, out)
+        return out
+
+    def step(
+        self, state: np.ndarray, forces: ForceInput, dt: float, n_steps: int = 1
+    ) -> np.ndarray:
+        """The state after ``n_steps`` RK4 steps of ``dt`` seconds (``state`` is not modified).
+
+        ``forces`` is a (B, 2) array held constant, or a function of the state evaluated at
+        every RK4 stage (speed-dependent fin thrust).
+        """
+        if callable(forces):
+            force_of = forces
+
+            def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+                return self.derivative(y, force_of(y))
+        else:
+            held = np.ascontiguousarray(forces, dtype=float)
+
+            def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+                return self.derivative(y, held)
+
+        y = np.asarray(state, dtype=float)
+        for i in range(n_steps):
+            y = rk4_step(rhs, i * dt, y, dt)
+        return y
+
+
+def nominal_fin_force(params: BodyParams, v0: float) -> float:
+    """u0 of spec §4, each fin's force for steady straight motion: 2 u0 cos(phi) = k A_x v0^2."""
+    return params.drag_factor * params.A_x * v0**2 / (2.0 * math.cos(params.phi))
+
+
+def straight_line_jacobians(
+    params: BodyParams, v0: float, drag_form: str = "thesis"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Analytic A = df/dx (6, 6) and B = df/du (6, 2) about straight-line motion (spec §4).
+
+    Operating point: psi0 = 0, dx0 = v0, dy0 = dpsi0 = 0, F_L0 = F_R0 = u0 (any x, y: the
+    position does not enter). Two terms need a comment:
+
+    * ``A_y |sin psi| dx|dx|`` (thesis surge drag) has a kink at psi = 0; its symmetric
+      derivative, 0, is used (the drag grows with |psi| on both sides, an even effect).
+    * d(ddy)/dpsi: in the thesis form the thrust turns with the body while the y drag
+      (``dy|dy|``, zero slope at dy = 0) does not, so it is 2 u0 cos(phi) / M = k A_x v0^2 / M.
+      In the body form the surge drag turns with the thrust and cancels it: 0. The lateral
+      force left (``+-sin(phi) / M`` per fin) comes from the same differential thrust as the
+      yaw moment, so the cross-track is then not controllable to first order, for any phi
+      (the LQR is designed on the thesis form).
+    The quadratic sway and yaw drags have zero slope at zero sway speed and yaw rate.
+    """
+    form = _check_drag_form(drag_form)
+    p = params
+    M = p.total_mass
+    k = p.drag_factor
+    u0 = nominal_fin_force(p, v0)
+    A = np.zeros((STATE_SIZE, STATE_SIZE))
+    A[X, DX] = A[Y, DY] = A[PSI, DPSI] = 1.0
+    A[DX, DX] = -2.0 * k * p.A_x * abs(v0) / M
+    if form == DRAG_FORMS["thesis"]:
+        A[DY, PSI] = 2.0 * u0 * math.cos(p.phi) / M
+    B = np.zeros((STATE_SIZE, 2))
+    B[DX, :] = math.cos(p.phi) / M
+    B[DY, :] = (-math.sin(p.phi) / M, math.sin(p.phi) / M)
+    B[DPSI, :] = (-p.R / p.I_zz, p.R / p.I_zz)
+    return A, B
