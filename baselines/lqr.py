@@ -11,9 +11,10 @@ depend on position, so one gain serves every straight segment. The regulated dev
 along-track position is not regulated), all in the segment frame (x_s along the segment, e to
 its left, psi_e = psi - segment heading wrapped to [-pi, pi)). The continuous LQR
 ``K = R^-1 B^T P`` (P from ``scipy.linalg.solve_continuous_are``) gives the fin forces
-``F = u0 - K z``, saturated to [0, F_max] (the fins only push). The segment switches when the
-robot passes the normal line through the segment's end waypoint or enters its acceptance
-circle.
+``F = u0 - K z``, saturated to [0, F_max] (the fins only push). The segment bookkeeping
+(switching when the robot passes the normal line through the segment's end waypoint or enters
+its acceptance circle) is the env's (:class:`envs.common.path.CourseBatch`): its observation
+is already relative to the current segment.
 
 Weights (:class:`LQRConfig`, Bryson's rule: 1 / (acceptable deviation)^2): speed error
 0.05 m/s, cross-track 0.25 m, cross-track rate 0.05 m/s, heading 0.5 rad, yaw rate 0.1 rad/s,
@@ -31,11 +32,11 @@ heading error flips sign and the robot spins. So the cross-track part of the com
 limited to what a heading error of ``max_heading_command`` (90 deg: at most perpendicular to
 the segment, towards it) would ask; inside that range the law is the plain LQR.
 
-Two ways in: :func:`regulation_forces` is the law as a function of exactly the quantities an
-env observation holds (segment-frame cross-track and heading errors, body-frame velocities,
-yaw rate), so a policy wrapper is thin; :class:`LQRWaypointController` adds the segment
-bookkeeping on the true ground-frame state, and :meth:`LQRWaypointController.gait` turns the
-forces into per-fin gaits (A, f) through the thrust-map inversion ("gait" mode).
+:func:`regulation_forces` is the law as a function of exactly the quantities an env
+observation holds (segment-frame cross-track and heading errors, body-frame velocities, yaw
+rate); :class:`LQRPolicy` reads them from ``BatoidWaypoint-v0`` observations and returns the
+env's action: the forces in "force" mode, or in "gait" mode the per-fin gaits (A, f) that the
+thrust-map inversion gives for them (:func:`forces_to_gait`).
 """
 
 from __future__ import annotations
@@ -46,18 +47,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from envs.batoid.dynamics import (
-    DPSI,
-    DX,
-    DY,
-    PSI,
-    X,
-    Y,
-    body_velocity,
-    nominal_fin_force,
-    straight_line_jacobians,
-)
+from envs.batoid.dynamics import DPSI, DX, DY, PSI, Y, nominal_fin_force, straight_line_jacobians
 from envs.batoid.params import BodyParams
+from envs.batoid.task import CROSS_TRACK_SCALE, VELOCITY_SCALE, YAW_RATE_SCALE
 from envs.batoid.thrust import FinThrustMap, GaitBounds
 
 # Rows of the regulated state z: the body state without the along-track position.
@@ -73,7 +65,6 @@ class LQRConfig:
     state_deviation: tuple[float, float, float, float, float] = (0.05, 0.25, 0.05, 0.5, 0.1)
     force_deviation: float = 0.1  # acceptable force deviation per fin [N] (R = I / dev^2)
     max_force: float = 1.0  # upper force limit per fin [N] (also capped by the thrust map)
-    acceptance_radius: float = 0.5  # waypoint acceptance circle [m]
     max_heading_command: float = math.radians(90.0)  # limit of the cross-track action [rad]
     drag_form: str = "thesis"  # linearization (the body form's is not controllable)
 
@@ -82,7 +73,6 @@ class LQRConfig:
             "design_speed",
             "force_deviation",
             "max_force",
-            "acceptance_radius",
             "max_heading_command",
         ):
             value = getattr(self, name)
@@ -184,118 +174,64 @@ def regulation_forces(
     return np.clip(forces, 0.0, np.asarray(max_force, dtype=float)[..., None])
 
 
-def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
-    """Angle in [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+class LQRPolicy:
+    """The LQR law of spec §4 acting on ``BatoidWaypoint-v0`` observations (any batch size).
 
-
-@dataclass(frozen=True)
-class SegmentErrors:
-    """The robot relative to the current segment (the quantities an observation holds)."""
-
-    along_track: float  # distance along the segment from its start [m]
-    cross_track: float  # > 0 left of the segment [m]
-    heading_error: float  # psi - segment heading [rad]
-    surge: float  # body-frame [m/s]
-    sway: float  # body-frame [m/s]
-    yaw_rate: float  # [rad/s]
-
-
-class LQRWaypointController:
-    """Follows the polyline through ``waypoints`` (N, 2) with the LQR of spec §4.
-
-    Works on the true ground-frame state [x, dx, y, dy, psi, dpsi] of one robot. The upper
-    force limit is ``config.max_force``, and with a ``thrust_map`` also what the fins can give
-    at the current surge speed on the map's inversion path (what the gait mode can realize).
+    The upper force limit per fin is the smallest of ``config.max_force``, the env's
+    ``max_force`` and what the fins can give at the observed surge speed on the thrust map's
+    inversion path, so that saturation never takes the differential (steering) part away.
     """
 
-    def __init__(
-        self,
-        waypoints: np.ndarray,
-        body: BodyParams | None = None,
-        config: LQRConfig | None = None,
-        thrust_map: FinThrustMap | None = None,
-        gait_bounds: GaitBounds | None = None,
-    ) -> None:
-        w = np.asarray(waypoints, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 2 or len(w) < 2:
-            raise ValueError(f"waypoints must have shape (N >= 2, 2) (got {w.shape})")
-        lengths = np.linalg.norm(np.diff(w, axis=0), axis=1)
-        if np.any(lengths <= 0) or not np.all(np.isfinite(w)):
-            raise ValueError("waypoints must be finite and consecutive ones distinct")
-        self.waypoints = w
-        self.body = body or BodyParams()
+    def __init__(self, env, config: LQRConfig | None = None) -> None:
+        """``env``: a BatoidWaypoint env or vec env (read for its model and action layout)."""
+        task = env.unwrapped.task if hasattr(env, "unwrapped") else env.task
         self.config = config or LQRConfig()
-        self.design = design_lqr(self.body, self.config)
-        self.thrust_map = thrust_map
-        self.gait_bounds = gait_bounds or GaitBounds()
-        self._tangents = np.diff(w, axis=0) / lengths[:, None]
-        self._lengths = lengths
-        self.reset()
+        self.design = design_lqr(task.body_params, self.config)
+        self.thrust_map = task.thrust_map
+        self.bounds = task.bounds
+        self.action_mode = task.config.action_mode
+        self.env_max_force = task.config.max_force
+        self.action_from_gait = task.action_from_gait
 
     def reset(self) -> None:
-        """Back to the first segment."""
-        self.segment = 0
-        self.finished = False
+        """The law has no internal state."""
 
-    def _errors_on(self, i: int, state: np.ndarray) -> SegmentErrors:
-        t = self._tangents[i]
-        d = np.array([state[X], state[Y]]) - self.waypoints[i]
-        surge, sway = body_velocity(state[None])
-        return SegmentErrors(
-            along_track=float(d @ t),
-            cross_track=float(t[0] * d[1] - t[1] * d[0]),
-            heading_error=float(wrap_angle(state[PSI] - math.atan2(t[1], t[0]))),
-            surge=float(surge[0]),
-            sway=float(sway[0]),
-            yaw_rate=float(state[DPSI]),
+    def forces(self, observation: np.ndarray) -> np.ndarray:
+        """Fin forces [F_L, F_R] (B, 2) [N] for observations (B, obs_dim)."""
+        obs = np.asarray(observation, dtype=float)
+        surge = obs[:, 3] * VELOCITY_SCALE
+        limit = np.minimum(
+            min(self.config.max_force, self.env_max_force),
+            self.thrust_map.max_force(surge, self.bounds),
         )
-
-    def update_segment(self, state: np.ndarray) -> SegmentErrors:
-        """Advance past every waypoint reached (normal line or acceptance circle); errors."""
-        while True:
-            err = self._errors_on(self.segment, state)
-            end = self.waypoints[self.segment + 1]
-            reached = err.along_track >= self._lengths[self.segment] or (
-                math.hypot(state[X] - end[0], state[Y] - end[1]) <= self.config.acceptance_radius
-            )
-            if not reached or self.finished:
-                return err
-            if self.segment + 1 == len(self._lengths):
-                self.finished = True  # keep regulating on the extension of the last segment
-                return err
-            self.segment += 1
-
-    def force_limit(self, surge: float) -> float:
-        """Upper force limit per fin at this surge speed [N]."""
-        if self.thrust_map is None:
-            return self.config.max_force
-        cap = float(self.thrust_map.max_force(surge, self.gait_bounds))
-        return min(self.config.max_force, cap)
-
-    def _control(self, state: np.ndarray) -> tuple[np.ndarray, SegmentErrors]:
-        e = self.update_segment(np.asarray(state, dtype=float))
-        forces = regulation_forces(
+        return regulation_forces(
             self.design,
-            e.cross_track,
-            e.heading_error,
-            e.surge,
-            e.sway,
-            e.yaw_rate,
-            self.force_limit(e.surge),
+            obs[:, 0] * CROSS_TRACK_SCALE,
+            np.arctan2(obs[:, 1], obs[:, 2]),
+            surge,
+            obs[:, 4] * VELOCITY_SCALE,
+            obs[:, 5] * YAW_RATE_SCALE,
+            limit,
         )
-        return forces, e
 
-    def forces(self, state: np.ndarray) -> np.ndarray:
-        """Fin forces [F_L, F_R] [N] for the ground-frame state (6,) ("force" mode)."""
-        return self._control(state)[0]
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = np.atleast_2d(np.asarray(observation, dtype=float))
+        forces = self.forces(obs)
+        if self.action_mode == "force":
+            action = 2.0 * forces / self.env_max_force - 1.0
+        else:
+            surge = obs[:, 3] * VELOCITY_SCALE
+            action = self.action_from_gait(
+                *forces_to_gait(forces, surge, self.thrust_map, self.bounds)
+            )
+        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        return action[0] if np.ndim(observation) == 1 else action
 
-    def gait(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Per-fin (A [rad], f [Hz]) realizing :meth:`forces` at the current surge ("gait" mode)."""
-        if self.thrust_map is None:
-            raise ValueError("gait mode needs a thrust_map")
-        forces, e = self._control(state)
-        return forces_to_gait(forces, e.surge, self.thrust_map, self.gait_bounds)
+    def __repr__(self) -> str:
+        return (
+            f"LQR(v0={self.design.design_speed} m/s, "
+            f"max_heading_command={math.degrees(self.design.max_heading_command):.0f} deg)"
+        )
 
 
 def forces_to_gait(

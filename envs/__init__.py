@@ -7,3 +7,9 @@ register(
     entry_point="envs.snake.env:SnakePathFollowingEnv",
     max_episode_steps=None,
 )
+
+register(
+    id="BatoidWaypoint-v0",
+    entry_point="envs.batoid.env:BatoidWaypointEnv",
+    max_episode_steps=None,
+)

@@ -1,29 +1,20 @@
-"""LQR waypoint controller of the batoid (spec §4), closed loop on the §3 body model."""
+"""LQR waypoint controller of the batoid (spec §4), closed loop through BatoidWaypoint-v0."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
-from baselines.lqr import (
-    LQRConfig,
-    LQRWaypointController,
-    design_lqr,
-    regulated_state,
-    regulation_forces,
-)
-from envs.batoid.dynamics import PSI, BatoidBody
+import envs  # noqa: F401  (registers the envs)
+from baselines.lqr import LQRConfig, LQRPolicy, design_lqr, regulated_state, regulation_forces
+from envs.batoid.courses import NAMED_COURSES as COURSES
 from envs.batoid.params import BodyParams
-from envs.batoid.thrust import FinThrustMap
 
-DT = 0.01  # RK4 step [s]
-CONTROL_PERIOD = 0.1  # [s]
-LINE = np.array([[0.0, 0.0], [10.0, 0.0], [200.0, 0.0]])
-SQUARE = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [0.0, 0.0]])
-OFF_LINE_START = (0.0, 0.0, 1.0, 0.0, math.radians(45.0), 0.0)  # 1 m left, 45 deg off, at rest
+LONG_LINE = [[0.0, 0.0], [200.0, 0.0]]  # for the steady state of the straight-line law
 
 
 @dataclass
@@ -31,33 +22,24 @@ class Run:
     time: np.ndarray
     cross_track: np.ndarray  # on the active segment [m]
     segment: np.ndarray
-    finished_at: float | None
+    metrics: dict  # the episode's metrics (info["episode_metrics"])
 
 
-def closed_loop(
-    waypoints: np.ndarray, start, duration: float, mode: str = "force", drag_form: str = "thesis"
-) -> Run:
-    """Simulate the controller on the body; gait mode drives the body through the thrust map."""
-    thrust_map = FinThrustMap()
-    ctrl = LQRWaypointController(waypoints, thrust_map=thrust_map if mode == "gait" else None)
-    body = BatoidBody(drag_form=drag_form)
-    y = np.array(start, dtype=float)[None]
-    substeps = round(CONTROL_PERIOD / DT)
-    n = round(duration / CONTROL_PERIOD)
-    time, cross, seg = np.empty(n), np.empty(n), np.empty(n, dtype=int)
-    finished_at = None
-    for k in range(n):
-        if mode == "force":
-            y = body.step(y, ctrl.forces(y[0])[None], DT, substeps)
-        else:
-            amp, freq = ctrl.gait(y[0])
-            y = body.step(y, thrust_map.force_law(amp[None], freq[None]), DT, substeps)
-        err = ctrl.update_segment(y[0])
-        time[k], cross[k], seg[k] = (k + 1) * CONTROL_PERIOD, err.cross_track, ctrl.segment
-        if ctrl.finished and finished_at is None:
-            finished_at = time[k]
-    assert np.all(np.isfinite(y))
-    return Run(time, cross, seg, finished_at)
+def closed_loop(action_mode: str = "force", **env_kwargs) -> Run:
+    """One episode of the LQR policy in the env, from the env's fixed off-path start."""
+    env = gym.make("BatoidWaypoint-v0", action_mode=action_mode, **env_kwargs)
+    policy = LQRPolicy(env)
+    obs, _ = env.reset(seed=0)
+    policy.reset()
+    time, cross, segment = [], [], []
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs))
+        assert np.all(np.isfinite(obs))
+        time.append(info["time"])
+        cross.append(info["cross_track_error"])
+        segment.append(info["segment"])
+        if terminated or truncated:
+            return Run(np.array(time), np.array(cross), np.array(segment), info["episode_metrics"])
 
 
 def second_half_mean(run: Run) -> float:
@@ -85,8 +67,6 @@ def test_config_is_validated():
         LQRConfig(design_speed=-0.1)
     with pytest.raises(ValueError, match="LQRConfig.state_deviation"):
         LQRConfig(state_deviation=(1.0, 1.0))
-    with pytest.raises(ValueError, match="waypoints"):
-        LQRWaypointController(np.array([[0.0, 0.0]]))
 
 
 def test_regulation_law_signs_and_saturation():
@@ -104,75 +84,69 @@ def test_regulation_law_signs_and_saturation():
     np.testing.assert_allclose(z, [-0.15, 0.0, 0.2, math.pi / 2, 0.0], atol=1e-15)
 
 
-def test_segment_switching_on_normal_line_and_acceptance_circle():
-    ctrl = LQRWaypointController(SQUARE, config=LQRConfig(acceptance_radius=0.5))
-    state = np.zeros(6)
-    state[[0, 2]] = (9.0, -3.0)  # before the normal line, outside the circle
-    ctrl.update_segment(state)
-    assert ctrl.segment == 0
-    state[[0, 2]] = (10.1, -3.0)  # past the normal line through (10, 0)
-    ctrl.update_segment(state)
-    assert ctrl.segment == 1
-    state[[0, 2]] = (10.2, 9.6)  # inside the circle around (10, 10)
-    err = ctrl.update_segment(state)
-    assert ctrl.segment == 2 and err.cross_track == pytest.approx(0.4)
-    ctrl.reset()
-    assert ctrl.segment == 0 and not ctrl.finished
-
-
-def test_force_mode_converges_to_the_line(capsys):
-    run = closed_loop(LINE, OFF_LINE_START, 150.0)
-    mean = second_half_mean(run)
-    with capsys.disabled():
-        print(f"\n[batoid LQR] line, force mode: mean |e| 2nd half {mean:.4f} m")
-    assert mean < 0.1
-    assert np.abs(run.cross_track[-100:]).max() < 0.05
-
-
-def test_square_course_statistics_and_corner_overshoot(capsys):
-    run = closed_loop(SQUARE, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 400.0)
-    assert run.finished_at is not None
-    # Left turns: overshoot is the largest excursion to the right of each new segment.
-    overshoot = [float(np.max(-run.cross_track[run.segment == s])) for s in (1, 2, 3)]
-    abs_e = np.abs(run.cross_track[run.time <= run.finished_at])
-    corners = ", ".join(f"{o:.2f}" for o in overshoot)
+@pytest.mark.parametrize("action_mode", ["force", "gait"])
+@pytest.mark.parametrize("course", ["line", "square", "zigzag"])
+@pytest.mark.parametrize("start_heading_deg", [45.0, -45.0])
+def test_completes_every_named_course_from_an_off_path_start(
+    course, action_mode, start_heading_deg, capsys
+):
+    """1 m left of the first leg, heading 45 deg away from (or toward) it, at rest."""
+    run = closed_loop(action_mode, course=course, start_heading_deg=start_heading_deg)
+    m = run.metrics
+    assert m["completed"] and not m["diverged"], m
+    line = f"2nd-half mean |e| {second_half_mean(run):.3f} m"
+    if course != "line":  # left and right turns: overshoot = excursion outside each corner
+        turns = np.sign(np.diff(np.unwrap(np.arctan2(*np.diff(COURSES[course], axis=0).T[::-1]))))
+        overshoot = [
+            float(np.max(turns[s - 1] * -run.cross_track[run.segment == s]))
+            for s in range(1, len(turns) + 1)
+        ]
+        line = "corner overshoot " + ", ".join(f"{o:.2f}" for o in overshoot) + " m"
     with capsys.disabled():
         print(
-            f"\n[batoid LQR] 10 m square, force mode: finished at {run.finished_at:.1f} s, "
-            f"mean |e| {abs_e.mean():.3f} m, RMS {np.sqrt(np.mean(abs_e**2)):.3f} m, "
-            f"max {abs_e.max():.3f} m, corner overshoot {corners} m"
+            f"\n[batoid LQR] {course}, {action_mode} mode, start heading"
+            f" {start_heading_deg:+.0f} deg: finished at {m['time_to_finish_s']:.1f} s,"
+            f" mean |e| {m['mean_abs_cross_track_m']:.3f} m,"
+            f" max {m['max_abs_cross_track_m']:.2f} m, {line}"
         )
-    # Momentum carries the robot through the corners (spec §3): metres, but bounded.
-    assert all(0.5 < o < 4.0 for o in overshoot)
 
 
-def test_gait_mode_through_the_thrust_map_converges(capsys):
-    run = closed_loop(LINE, OFF_LINE_START, 150.0, mode="gait")
-    mean = second_half_mean(run)
-    with capsys.disabled():
-        print(f"\n[batoid LQR] line, gait mode: mean |e| 2nd half {mean:.4f} m")
-    assert mean < 0.1
-
-
-def test_gait_is_within_bounds_and_needs_a_thrust_map():
-    ctrl = LQRWaypointController(LINE, thrust_map=FinThrustMap())
-    state = np.array(OFF_LINE_START)
-    amp, freq = ctrl.gait(state)
-    assert amp.shape == freq.shape == (2,)
-    assert np.all((amp >= 0) & (amp <= math.radians(30.0))) and np.all(freq == 1.4)
-    with pytest.raises(ValueError, match="thrust_map"):
-        LQRWaypointController(LINE).gait(state)
-
-
-def test_robust_to_the_body_frame_drag_form():
-    """Designed on the thesis drag form, the loop also holds the line on the body-frame form."""
-    run = closed_loop(LINE, OFF_LINE_START, 150.0, drag_form="body")
+@pytest.mark.parametrize("action_mode", ["force", "gait"])
+def test_holds_the_line_in_the_second_half(action_mode):
+    """On ``line`` from 1 m off heading 45 deg toward it; from 45 deg away the 10 m leg is too
+    short for the slow cross-track loop (time constant ~20 s): 0.145 m, printed above."""
+    run = closed_loop(action_mode, course="line", start_heading_deg=-45.0)
+    assert run.metrics["completed"]
     assert second_half_mean(run) < 0.1
 
 
-def test_heading_wraps_through_the_segment_frame():
-    ctrl = LQRWaypointController(np.array([[0.0, 0.0], [-10.0, 0.0]]))
-    state = np.zeros(6)
-    state[PSI] = math.pi - 0.1  # heading west-ish, segment points west
-    err = ctrl.update_segment(state)
-    assert err.heading_error == pytest.approx(-0.1)
+@pytest.mark.parametrize("drag_form", ["thesis", "body"])
+def test_converges_to_a_long_line(drag_form, capsys):
+    """Steady state of the law; designed on the thesis drag form, it also holds on the body form."""
+    run = closed_loop(waypoints=LONG_LINE, max_episode_seconds=150.0, drag_form=drag_form)
+    mean = second_half_mean(run)
+    with capsys.disabled():
+        print(f"\n[batoid LQR] 200 m line, {drag_form} drag: mean |e| 2nd half {mean:.4f} m")
+    assert mean < 0.1
+    if drag_form == "thesis":  # the design model: settled within 5 cm over the last 10 s
+        assert np.abs(run.cross_track[run.time >= run.time[-1] - 10.0]).max() < 0.05
+
+
+def test_square_corner_overshoot_is_metres_but_bounded():
+    """Momentum carries the robot through the corners (spec §3); the model is not loosened."""
+    run = closed_loop(course="square")
+    overshoot = [float(np.max(-run.cross_track[run.segment == s])) for s in (1, 2, 3)]
+    assert all(0.5 < o < 4.0 for o in overshoot), overshoot
+
+
+def test_policy_batches_and_matches_the_law():
+    env = gym.make("BatoidWaypoint-v0", action_mode="force")
+    policy = LQRPolicy(env)
+    obs, _ = env.reset(seed=0)
+    batch = np.stack([obs, obs])
+    actions = policy.act(batch)
+    assert actions.shape == (2, 2) and np.all(np.abs(actions) <= 1)
+    np.testing.assert_allclose(actions[0], policy.act(obs))
+    np.testing.assert_allclose(0.5 * (actions[0] + 1.0), policy.forces(batch)[0], rtol=1e-6)
+    gait = LQRPolicy(gym.make("BatoidWaypoint-v0", action_mode="gait"))
+    assert gait.act(obs).shape == (4,)

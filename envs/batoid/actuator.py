@@ -37,6 +37,7 @@ import sys
 from dataclasses import dataclass
 from typing import NoReturn
 
+import numba
 import numpy as np
 
 from envs.batoid.params import FlapperParams
@@ -282,19 +283,33 @@ class InputPowerTable:
         a, f = np.broadcast_arrays(
             np.asarray(amplitude, dtype=float), np.asarray(frequency, dtype=float)
         )
-        ia, wa = _cell(self.amplitudes, a)
-        jf, wf = _cell(self.frequencies, f)
-        v = self.values
-        low = v[ia, jf] * (1.0 - wf) + v[ia, jf + 1] * wf
-        high = v[ia + 1, jf] * (1.0 - wf) + v[ia + 1, jf + 1] * wf
-        return low * (1.0 - wa) + high * wa
+        out = np.empty(a.shape)
+        _bilinear_regular(
+            self.values,
+            self.amplitudes[0],
+            self.amplitudes[1] - self.amplitudes[0],
+            self.frequencies[0],
+            self.frequencies[1] - self.frequencies[0],
+            a.ravel(),
+            f.ravel(),
+            out.reshape(-1),
+        )
+        return out
 
 
-def _cell(grid: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Index of the grid cell holding ``x`` (clipped to the grid) and the weight within it."""
-    x = np.clip(x, grid[0], grid[-1])
-    i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, len(grid) - 2)
-    return i, (x - grid[i]) / (grid[i + 1] - grid[i])
+@numba.njit(cache=True)
+def _bilinear_regular(values, x0, dx, y0, dy, x, y, out):  # pragma: no cover - compiled
+    """Bilinear interpolation on the regular grid x0 + i dx, y0 + j dy (clipped to it)."""
+    nx, ny = values.shape
+    for k in range(x.size):
+        u = min(max((x[k] - x0) / dx, 0.0), nx - 1.0)
+        v = min(max((y[k] - y0) / dy, 0.0), ny - 1.0)
+        i = min(int(u), nx - 2)
+        j = min(int(v), ny - 2)
+        wu, wv = u - i, v - j
+        low = values[i, j] * (1.0 - wv) + values[i, j + 1] * wv
+        high = values[i + 1, j] * (1.0 - wv) + values[i + 1, j + 1] * wv
+        out[k] = low * (1.0 - wu) + high * wu
 
 
 @dataclass(frozen=True)

@@ -69,42 +69,83 @@ def parameter_vector(params: BodyParams) -> np.ndarray:
 
 
 @njit(cache=True)
-def _derivative_kernel(y, forces, P, drag_form, out):
-    """dx/dt of spec §3 for every row of ``y`` into ``out``."""
+def _robot_derivative(y, f_l, f_r, P, drag_form, out):
+    """dx/dt of spec §3 for one robot's state ``y`` (6,) and fin forces into ``out``."""
     M = P[P_M]
     k = P[P_K]
     a_x = P[P_AX]
     a_y = P[P_AY]
     phi = P[P_PHI]
+    dx = y[DX]
+    dy = y[DY]
+    psi = y[PSI]
+    dpsi = y[DPSI]
+    c = math.cos(psi)
+    s = math.sin(psi)
+    if drag_form == 0:
+        # Thesis form: ground-frame drag with orientation-weighted areas.
+        fx = f_l * math.cos(psi - phi) + f_r * math.cos(psi + phi)
+        fx -= k * (a_x * abs(c) + a_y * abs(s)) * dx * abs(dx)
+        fy = f_l * math.sin(psi - phi) + f_r * math.sin(psi + phi)
+        fy -= k * (a_x * abs(s) + a_y * abs(c)) * dy * abs(dy)
+    else:
+        # Body form: fin forces (cos phi, -+sin phi) and drag in the body frame, rotated.
+        u = dx * c + dy * s
+        v = -dx * s + dy * c
+        fu = (f_l + f_r) * math.cos(phi) - k * a_x * u * abs(u)
+        fv = (f_r - f_l) * math.sin(phi) - k * a_y * v * abs(v)
+        fx = fu * c - fv * s
+        fy = fu * s + fv * c
+    out[X] = dx
+    out[DX] = fx / M
+    out[Y] = dy
+    out[DY] = fy / M
+    out[PSI] = dpsi
+    out[DPSI] = (P[P_R] * (f_r - f_l) - k * P[P_APSI] * dpsi * abs(dpsi)) / P[P_IZZ]
+
+
+@njit(cache=True)
+def _derivative_kernel(y, forces, P, drag_form, out):
+    """dx/dt of spec §3 for every row of ``y`` into ``out``."""
     for b in range(y.shape[0]):
-        dx = y[b, DX]
-        dy = y[b, DY]
-        psi = y[b, PSI]
-        dpsi = y[b, DPSI]
-        f_l = forces[b, 0]
-        f_r = forces[b, 1]
-        c = math.cos(psi)
-        s = math.sin(psi)
-        if drag_form == 0:
-            # Thesis form: ground-frame drag with orientation-weighted areas.
-            fx = f_l * math.cos(psi - phi) + f_r * math.cos(psi + phi)
-            fx -= k * (a_x * abs(c) + a_y * abs(s)) * dx * abs(dx)
-            fy = f_l * math.sin(psi - phi) + f_r * math.sin(psi + phi)
-            fy -= k * (a_x * abs(s) + a_y * abs(c)) * dy * abs(dy)
-        else:
-            # Body form: fin forces (cos phi, -+sin phi) and drag in the body frame, rotated.
-            u = dx * c + dy * s
-            v = -dx * s + dy * c
-            fu = (f_l + f_r) * math.cos(phi) - k * a_x * u * abs(u)
-            fv = (f_r - f_l) * math.sin(phi) - k * a_y * v * abs(v)
-            fx = fu * c - fv * s
-            fy = fu * s + fv * c
-        out[b, X] = dx
-        out[b, DX] = fx / M
-        out[b, Y] = dy
-        out[b, DY] = fy / M
-        out[b, PSI] = dpsi
-        out[b, DPSI] = (P[P_R] * (f_r - f_l) - k * P[P_APSI] * dpsi * abs(dpsi)) / P[P_IZZ]
+        _robot_derivative(y[b], forces[b, 0], forces[b, 1], P, drag_form, out[b])
+
+
+@njit(cache=True)
+def _fin_law_derivative(y, stall, inv_slip, P, drag_form, out):
+    """As above with the fin thrust stall (1 - u+ / U)+^2 of the current surge speed u
+    (:mod:`envs.batoid.thrust`; U = inf, i.e. inv_slip = 0, holds a force constant)."""
+    u = y[DX] * math.cos(y[PSI]) + y[DY] * math.sin(y[PSI])
+    slip_l = min(max(u, 0.0) * inv_slip[0], 1.0)
+    slip_r = min(max(u, 0.0) * inv_slip[1], 1.0)
+    f_l = stall[0] * (1.0 - slip_l) ** 2
+    f_r = stall[1] * (1.0 - slip_r) ** 2
+    _robot_derivative(y, f_l, f_r, P, drag_form, out)
+
+
+@njit(cache=True)
+def _rk4_fin_law(state, stall, inv_slip, P, drag_form, dt, n_steps):
+    """Classical RK4 of every robot in place, fin thrust re-evaluated at each stage."""
+    k1 = np.empty(STATE_SIZE)
+    k2 = np.empty(STATE_SIZE)
+    k3 = np.empty(STATE_SIZE)
+    k4 = np.empty(STATE_SIZE)
+    yt = np.empty(STATE_SIZE)
+    for b in range(state.shape[0]):
+        y = state[b]
+        for _ in range(n_steps):
+            _fin_law_derivative(y, stall[b], inv_slip[b], P, drag_form, k1)
+            for i in range(STATE_SIZE):
+                yt[i] = y[i] + 0.5 * dt * k1[i]
+            _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k2)
+            for i in range(STATE_SIZE):
+                yt[i] = y[i] + 0.5 * dt * k2[i]
+            _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k3)
+            for i in range(STATE_SIZE):
+                yt[i] = y[i] + dt * k3[i]
+            _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k4)
+            for i in range(STATE_SIZE):
+                y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 def surge_speed(state: np.ndarray) -> np.ndarray:
@@ -157,6 +198,31 @@ class BatoidBody:
         for i in range(n_steps):
             y = rk4_step(rhs, i * dt, y, dt)
         return y
+
+    def step_fin_law(
+        self,
+        state: np.ndarray,
+        stall: np.ndarray,
+        inv_slip: np.ndarray,
+        dt: float,
+        n_steps: int = 1,
+    ) -> None:
+        """Advance ``state`` (B, 6) in place by ``n_steps`` compiled RK4 steps.
+
+        Each fin pushes ``stall * (1 - u+ * inv_slip)+^2`` at the current surge speed u
+        (the thrust map's law for a gait held over the steps, see
+        :meth:`envs.batoid.thrust.FinThrustMap.law_coefficients`); ``inv_slip = 0`` holds
+        the force ``stall`` constant (force mode). Same scheme as :meth:`step`, compiled.
+        """
+        _rk4_fin_law(
+            state,
+            np.ascontiguousarray(stall, dtype=float),
+            np.ascontiguousarray(inv_slip, dtype=float),
+            self._P,
+            self._form,
+            float(dt),
+            int(n_steps),
+        )
 
 
 def nominal_fin_force(params: BodyParams, v0: float) -> float:

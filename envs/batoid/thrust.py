@@ -138,6 +138,7 @@ class FinThrustMap:
         self.reference_force = fa.stall_force / fa.n_fins  # F_ref [N]
         self.top_speed = fa.top_speed_dl * self.body.disk_length  # V_top [m/s]
         self._h_stall = float(self.speed_profile(fa.stall_frequency))
+        self._scalar_constants: dict[float, tuple[float, float]] = {}  # f -> (K(f), W(f))
         # u* sqrt(k A_x / (n F_s)) = V_top sqrt(h h_s k A_x / (n F_ref)) f_s / f: independent
         # of A. It must stay < 1 (stall thrust above the drag at u*); bounded by h = 1, f = f_0.
         self._drag_ratio = self.top_speed * math.sqrt(
@@ -216,13 +217,20 @@ class FinThrustMap:
         For :meth:`envs.batoid.dynamics.BatoidBody.step`: the thrust follows the surge speed
         at every RK4 stage. Columns: left, right fin.
         """
-        stall = self.stall_force(amplitude, frequency)
-        inv_slip = _inverse(self.slip_speed(amplitude, frequency))
+        stall, inv_slip = self.law_coefficients(amplitude, frequency)
 
         def forces(state: np.ndarray) -> np.ndarray:
             return _slip_thrust(stall, inv_slip, surge_speed(state)[:, None])
 
         return forces
+
+    def law_coefficients(
+        self, amplitude: np.ndarray | float, frequency: np.ndarray | float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(F_s, 1 / U) of gaits (A, f): F_fin = F_s (1 - u+ / U)+^2 (0 where U = 0)."""
+        k_f, w_f = self._per_frequency(frequency)
+        a = self.effective_amplitude(amplitude)
+        return k_f * a * a, _inverse(w_f * a)
 
     # ---- inversion -------------------------------------------------------------------------
     def amplitude_for_force(
@@ -241,7 +249,12 @@ class FinThrustMap:
         fa = self.facts
         f = fa.preferred_frequency if frequency is None else frequency
         a_max = fa.reference_amplitude if max_amplitude is None else max_amplitude
-        k_f, w_f = self._per_frequency(f)
+        if isinstance(f, float | int):  # the usual fixed inversion frequency: cache K, W
+            if f not in self._scalar_constants:
+                self._scalar_constants[f] = tuple(map(float, self._per_frequency(f)))
+            k_f, w_f = self._scalar_constants[f]
+        else:
+            k_f, w_f = self._per_frequency(f)
         force = np.asarray(force, dtype=float)
         positive = (force > 0) & (k_f > 0)
         with np.errstate(divide="ignore", invalid="ignore"):

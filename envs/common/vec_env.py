@@ -24,6 +24,8 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvStepReturn
 
+from envs.common.validation import config_from_kwargs
+
 
 class BatchedTask(Protocol):
     num_envs: int
@@ -43,17 +45,29 @@ class BatchedTask(Protocol):
 
 
 class BatchedTaskEnv(gym.Env):
-    """A ``gymnasium.Env`` that runs a batched task with one robot."""
+    """A ``gymnasium.Env`` that runs a batched task with one robot.
+
+    Subclasses name their argument dataclass (``config_cls``) and their
+    task class (``task_cls(config, num_envs, render_mode)``).
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
-    task: BatchedTask
+    config_cls: type
+    task_cls: type
 
-    def _attach(self, task: BatchedTask) -> None:
+    def __init__(self, render_mode: str | None = None, **kwargs) -> None:
+        self.config = config_from_kwargs(self.config_cls, type(self).__name__, kwargs)
+        task = self.task_cls(self.config, 1, render_mode)
         self.task = task
         self.observation_space = task.observation_space
         self.action_space = task.action_space
         self.render_mode = task.render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / task.control_period)}
+
+    @property
+    def control_period(self) -> float:
+        """Seconds of simulated time per ``step``."""
+        return self.task.control_period
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -76,9 +90,18 @@ class BatchedTaskEnv(gym.Env):
 
 
 class BatchedTaskVecEnv(VecEnv):
-    """An SB3 ``VecEnv`` whose B sub-environments are the B robots of one batched task."""
+    """An SB3 ``VecEnv`` whose B sub-environments are the B robots of one batched task.
 
-    def __init__(self, task: BatchedTask) -> None:
+    Same arguments as the single env (``config_cls``, ``task_cls``), plus ``num_envs``;
+    episodes reset automatically (SB3 convention: ``info["terminal_observation"]``).
+    """
+
+    config_cls: type
+    task_cls: type
+
+    def __init__(self, num_envs: int, render_mode: str | None = None, **kwargs) -> None:
+        self.config = config_from_kwargs(self.config_cls, type(self).__name__, kwargs)
+        task = self.task_cls(self.config, num_envs, render_mode)
         self.task = task
         self.render_mode = task.render_mode
         self._actions: np.ndarray | None = None
@@ -108,6 +131,10 @@ class BatchedTaskVecEnv(VecEnv):
 
     def close(self) -> None:
         self.task.close()
+
+    @property
+    def control_period(self) -> float:
+        return self.task.control_period
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [self.task.render(i) for i in range(self.num_envs)]

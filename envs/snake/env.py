@@ -100,14 +100,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ```
     """
 
-    def __init__(self, render_mode: str | None = None, **kwargs) -> None:
-        self.config = SnakeTaskConfig.from_kwargs(**kwargs)
-        self._attach(SnakePathTask(self.config, 1, render_mode))
-
-    @property
-    def control_period(self) -> float:
-        """Seconds of simulated time per ``step``."""
-        return self.task.control_period
+    config_cls = SnakeTaskConfig
+    task_cls = SnakePathTask
 
 
 class SnakePathFollowingVecEnv(BatchedTaskVecEnv):
@@ -117,10 +111,5 @@ class SnakePathFollowingVecEnv(BatchedTaskVecEnv):
     reset automatically (SB3 convention: ``info["terminal_observation"]``).
     """
 
-    def __init__(self, num_envs: int, render_mode: str | None = None, **kwargs) -> None:
-        self.config = SnakeTaskConfig.from_kwargs(**kwargs)
-        super().__init__(SnakePathTask(self.config, num_envs, render_mode))
-
-    @property
-    def control_period(self) -> float:
-        return self.task.control_period
+    config_cls = SnakeTaskConfig
+    task_cls = SnakePathTask

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 from gymnasium import spaces
 
+from envs.common.episodes import EpisodeStats, step_infos
 from envs.common.path import Segment, wrap_angle
+from envs.common.validation import require_numbers
 from envs.snake.gait import REFERENCE_GAITS, Gait
 from envs.snake.params import PRESET_FOR_GAIT, SnakeParams
 from envs.snake.scenarios import RandomStarts, StartState, get_scenario
@@ -92,10 +94,7 @@ class SnakeTaskConfig:
             "phi0_max_deg",
             "joint_offset_max_deg",
         )
-        for name in positive:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive number (got {value!r})")
+        require_numbers(self, positive, 0.0, strict=True)
         weights = (
             "progress_weight",
             "cross_track_weight",
@@ -104,28 +103,13 @@ class SnakeTaskConfig:
             "divergence_penalty",
             "random_current_max",
         )
-        for name in weights:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a number >= 0 (got {value!r})")
+        require_numbers(self, weights, 0.0, strict=False)
         lo, hi = self.omega_range_deg_s
         if not 0 < lo < hi:
             raise ValueError(f"omega_range_deg_s must satisfy 0 < low < high (got {lo}, {hi})")
         if len(self.current) != 2 or not all(math.isfinite(c) for c in self.current):
             raise ValueError(f"current must be two finite numbers [m/s] (got {self.current!r})")
 
-    @classmethod
-    def from_kwargs(cls, **kwargs) -> SnakeTaskConfig:
-        """Build from env keyword arguments; unknown names fail with the list of valid ones."""
-        valid = {f.name for f in fields(cls)}
-        unknown = sorted(set(kwargs) - valid)
-        if unknown:
-            raise TypeError(
-                f"unknown SnakePathFollowing argument(s) {unknown}; valid: {sorted(valid)}"
-            )
-        return cls(**kwargs)
-
-    # ---- resolved settings -----------------------------------------------------------------
     @property
     def gait_kind(self) -> str:
         if self.gait is not None:
@@ -196,11 +180,7 @@ class SnakePathTask:
         self.rngs = [np.random.default_rng() for _ in range(b)]
         self.prev_action = np.zeros((b, action_dim))
         self.last_obs = np.zeros((b, self.obs_dim))
-        self.steps = np.zeros(b, dtype=np.int64)
-        self.start_along = np.zeros(b)
-        self.along = np.zeros(b)
-        self.sum_abs_cross = np.zeros(b)
-        self.last_outside_time = np.zeros(b)
+        self.stats = EpisodeStats(b, config.control_period, config.convergence_band)
         self.traces: list[list[np.ndarray]] = [[] for _ in range(b)]
 
     # ---- action -> gait ----------------------------------------------------------------------
@@ -271,13 +251,7 @@ class SnakePathTask:
         self.prev_action[indices] = self.nominal_action()
         self._apply_action(self.prev_action)
         along, cross, heading_error = self._path_state()
-        self.steps[indices] = 0
-        self.start_along[indices] = along[indices]
-        self.along[indices] = along[indices]
-        self.sum_abs_cross[indices] = 0.0
-        self.last_outside_time[indices] = np.where(
-            np.abs(cross[indices]) >= self.config.convergence_band, 0.0, -1.0
-        )
+        self.stats.reset(indices, along[indices], cross[indices])
         obs = self._observe(cross, heading_error)
         self.last_obs[indices] = obs[indices]
         if self.render_mode:
@@ -295,7 +269,6 @@ class SnakePathTask:
         self._apply_action(actions)
         self.prev_action[:] = actions
         self.sim.advance(dt)
-        self.steps += 1
 
         sim = self.sim
         finite = sim.is_finite()
@@ -307,8 +280,7 @@ class SnakePathTask:
             sim.y[diverged] = np.nan_to_num(sim.y[diverged], nan=0.0, posinf=0.0, neginf=0.0)
         along, cross, heading_error = self._path_state()
         step_energy = np.where(diverged, 0.0, sim.energy - energy_before)
-        progress = along - self.along
-        self.along = along
+        progress = self.stats.record(along, cross)
         terms = {
             "progress": cfg.progress_weight * progress,
             "cross_track": -cfg.cross_track_weight * np.abs(cross) * dt,
@@ -318,13 +290,10 @@ class SnakePathTask:
         reward = sum(terms.values())
         reward = np.where(diverged, -cfg.divergence_penalty, reward)
 
-        time = self.steps * dt
-        self.sum_abs_cross += np.abs(cross) * dt
-        outside = np.abs(cross) >= cfg.convergence_band
-        self.last_outside_time = np.where(outside, time, self.last_outside_time)
+        time = self.stats.time
         left_corridor = ~diverged & (np.abs(cross) > cfg.corridor_half_width)
         terminated = diverged | left_corridor
-        truncated = ~terminated & (self.steps >= self.max_steps)
+        truncated = ~terminated & (self.stats.steps >= self.max_steps)
 
         obs = self._observe(cross, heading_error)
         obs[diverged] = self.last_obs[diverged]
@@ -333,45 +302,24 @@ class SnakePathTask:
             for i in range(self.num_envs):
                 self.traces[i].append(sim.position[i].copy())
         power = step_energy / dt
-        infos = []
-        for i in range(self.num_envs):
-            info = {
-                "time": float(time[i]),
-                "cross_track_error": float(cross[i]),
-                "heading_error": float(heading_error[i]),
-                "along_track": float(along[i]),
-                "position": sim.position[i].tolist(),
-                "joint_offset": float(sim.joint_offset[i].mean()),
-                "omega": float(sim.omega[i]),
-                "forward_velocity": float(sim.forward_velocity[i]) if not diverged[i] else 0.0,
-                "mean_power": float(power[i]),
-                "energy": float(sim.energy[i]),
-                "reward_terms": {k: float(0.0 if diverged[i] else v[i]) for k, v in terms.items()},
-                "diverged": bool(diverged[i]),
-                "left_corridor": bool(left_corridor[i]),
-            }
-            if terminated[i] or truncated[i]:
-                info["episode_metrics"] = self._episode_metrics(i, time[i], bool(diverged[i]))
-            infos.append(info)
-        return obs.astype(np.float32), reward, terminated, truncated, infos
-
-    def _episode_metrics(self, i: int, time: float, diverged: bool) -> dict:
-        """Spec §8 metrics of robot i's episode so far."""
-        distance = self.along[i] - self.start_along[i]
-        last_outside = self.last_outside_time[i]  # -1: never outside the band
-        converged = not diverged and last_outside < time
-        first_inside = 0.0 if last_outside < 0 else last_outside + self.control_period
-        energy = float(self.sim.energy[i])
-        return {
-            "duration_s": float(time),
-            "mean_abs_cross_track_m": float(self.sum_abs_cross[i] / time),
-            "converged": bool(converged),
-            "convergence_time_s": float(first_inside) if converged else None,
-            "forward_speed_m_s": float(distance / time),
-            "energy_j": energy,
-            "energy_per_m_j": float(energy / distance) if distance > 0.01 else None,
+        columns = {
+            "time": time,
+            "cross_track_error": cross,
+            "heading_error": heading_error,
+            "along_track": along,
+            "position": sim.position,
+            "joint_offset": sim.joint_offset.mean(axis=1),
+            "omega": sim.omega,
+            "forward_velocity": np.where(diverged, 0.0, sim.forward_velocity),
+            "mean_power": power,
+            "energy": sim.energy,
             "diverged": diverged,
+            "left_corridor": left_corridor,
         }
+        infos = step_infos(columns, terms, diverged)
+        for i in np.flatnonzero(terminated | truncated):
+            infos[i]["episode_metrics"] = self.stats.metrics(i, sim.energy[i], bool(diverged[i]))
+        return obs.astype(np.float32), reward, terminated, truncated, infos
 
     # ---- rendering ---------------------------------------------------------------------------
     def render(self, index: int) -> np.ndarray:
@@ -380,6 +328,6 @@ class SnakePathTask:
         return render_frame(self, index)
 
     def close(self) -> None:
-        from envs.snake.render import close_figures
+        from envs.common.render import close_figure
 
-        close_figures(self)
+        close_figure(self)

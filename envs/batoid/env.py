@@ -1,0 +1,104 @@
+"""``BatoidWaypoint-v0``: a soft batoid robot follows a waypoint course at the water surface.
+
+The single env and the native vector env share one batched task
+(:class:`envs.batoid.task.BatoidWaypointTask`); see :mod:`envs.common.vec_env`.
+"""
+
+from __future__ import annotations
+
+from envs.batoid.task import BatoidTaskConfig, BatoidWaypointTask
+from envs.common.vec_env import BatchedTaskEnv, BatchedTaskVecEnv
+
+
+class BatoidWaypointEnv(BatchedTaskEnv):
+    """Waypoint following with the soft batoid robot of Cloitre (MIT 2013).
+
+    ## Description
+    The 3-DOF surface model of ``shared/spec/batoid.md`` §3 (surge, sway, yaw; mass 6.6 kg +
+    2.5 kg added, small drag areas) is pushed by its two pectoral fins. In ``gait`` mode the
+    agent sets each fin's flapping amplitude and frequency, turned into thrust by the
+    calibrated fin thrust map of §5 (thrust falls with surge speed, top speed 0.21 m/s); in
+    ``force`` mode it requests fin forces, which the map turns into gaits (so both modes have
+    the fins' limits). The course is a chain of straight legs;
+    the robot switches to the next leg when it passes the current end waypoint's normal line
+    or enters its acceptance circle (§4). The robot carries its momentum through turns (drag
+    time constant ~10 s), so corners must be anticipated.
+
+    ## Action space
+    ``Box(-1, 1, (k,), float32)``, normalized, held over ``control_period``.
+
+    | mode (``action_mode``) | k | meaning | physical value |
+    |---|---|---|---|
+    | ``gait`` | 4 | [A_L, f_L, A_R, f_R] | A = (a+1)/2 * ``max_amplitude_deg``; f from ``frequency_range_hz`` |
+    | ``force`` | 2 | [F_L, F_R] | F = (a+1)/2 * ``max_force`` [N] per fin, realized by the gait the thrust map inverts it to at the current surge (at most what the fin can give there) |
+
+    ## Observation space
+    ``Box(-10, 10, (11 + k,), float32)``:
+
+    | index | observation | unit / scaling |
+    |---|---|---|
+    | 0 | cross-track error to the current leg (left positive) | / 1 m |
+    | 1, 2 | sin, cos of heading error psi - leg direction | - |
+    | 3, 4 | body-frame surge and sway velocity | / 0.2 m/s |
+    | 5 | yaw rate | / 0.2 rad/s |
+    | 6 | distance to the next waypoint | / 10 m |
+    | 7, 8 | sin, cos of the bearing to the next waypoint (relative to the heading) | - |
+    | 9, 10 | sin, cos of the turn at the next waypoint (0 on the last leg) | - |
+    | 11 .. | previous action | as sent |
+
+    ## Rewards
+    Per step, summed; each term is in ``info["reward_terms"]``.
+
+    | term | value | weight argument |
+    |---|---|---|
+    | ``progress`` | distance gained along the course [m] | ``progress_weight`` (10) |
+    | ``cross_track`` | -abs(cross-track) * control_period [m s] | ``cross_track_weight`` (1) |
+    | ``energy`` | -input energy of both flappers this step [J] (cycle-mean input power of the commanded gait, spec §1, tabulated; force mode: the gait the thrust map inverts the forces to) | ``energy_weight`` (0.01) |
+    | ``completion`` | 1 on the step that completes the course | ``completion_bonus`` (10) |
+    | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
+
+    ## Starting state
+    At rest, ``start_cross_track`` (1 m) off the first leg and ``start_heading_deg`` (45 deg)
+    off its direction, for the named courses ``line``, ``square``, ``zigzag``
+    (:mod:`envs.batoid.courses`); for ``course="random"`` (2-4 legs of 3-10 m, turns up to
+    120 deg) the course and the start (offset in ``start_offset_range`` on a random side,
+    heading within ``+-start_heading_max_deg``) are drawn from the generator seeded by
+    ``reset(seed=...)`` (``random_start`` forces either behaviour; a custom ``waypoints`` course has fixed starts by default).
+
+    ## Episode end
+    | condition | result | ``info`` flag |
+    |---|---|---|
+    | last waypoint reached | terminated | ``completed`` |
+    | non-finite state or speed > ``max_speed`` | terminated | ``diverged`` |
+    | abs(cross-track) > ``corridor_half_width`` | terminated | ``left_corridor`` |
+    | ``max_episode_seconds`` elapsed (default 60 s + 10 s per metre of course) | truncated | - |
+
+    On the last step ``info["episode_metrics"]``: duration, mean and max abs cross-track,
+    convergence time (``convergence_band``), speed along the course, energy, energy per metre,
+    completed, time to finish (None if not), diverged. No NaN reaches the agent.
+
+    ## Info (every step)
+    ``time``, ``position`` [m], ``cross_track_error``, ``heading_error``, ``along_track``
+    (course progress), ``forward_velocity`` (surge) [m/s], ``segment``, ``fin_forces`` [N],
+    ``fin_amplitudes`` [rad], ``fin_frequencies`` [Hz], ``mean_power`` [W], ``energy`` [J],
+    ``reward_terms``, ``completed``, ``diverged``, ``left_corridor``.
+
+    ## Arguments
+    Every field of :class:`envs.batoid.task.BatoidTaskConfig` is a keyword argument: course
+    (``course``, ``waypoints``, ``start_cross_track``, ``start_heading_deg``, ``random_start``,
+    ``start_offset_range``, ``start_heading_max_deg``, ``acceptance_radius``), robot
+    (``params`` overrides of :class:`envs.batoid.params.BodyParams`, ``drag_form``,
+    ``flapper_form``, ``actuator_errors``), actions (``action_mode``, ``max_amplitude_deg``,
+    ``frequency_range_hz``, ``max_force``, ``control_period`` 0.25 s, ``dt`` 0.025 s), ends and
+    reward weights; plus ``render_mode`` (None or ``"rgb_array"``).
+    """
+
+    config_cls = BatoidTaskConfig
+    task_cls = BatoidWaypointTask
+
+
+class BatoidWaypointVecEnv(BatchedTaskVecEnv):
+    """``num_envs`` batoids stepped in one call of the batched dynamics (an SB3 VecEnv)."""
+
+    config_cls = BatoidTaskConfig
+    task_cls = BatoidWaypointTask
