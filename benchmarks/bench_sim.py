@@ -1,4 +1,4 @@
-"""Throughput of the snake simulator and env, against Gymnasium's MuJoCo ``Swimmer-v5``.
+"""Throughput of the snake and batoid simulators and envs, against MuJoCo's ``Swimmer-v5``.
 
     python benchmarks/bench_sim.py [--json] [--quick] [--budget S] [--repeats N]
 
@@ -16,18 +16,24 @@ Figures:
   10 ms, advanced in chunks of ``advance(0.1)``, at B = 1, 64 and 256
   (``snake_batched_rtf`` is B = 256; B >= 16 runs numba's parallel kernel on all threads).
   ``snake_batched_rtf_1thread``: B = 256 again with ``numba.set_num_threads(1)``.
+  For the batoid: ``BatoidBody.step_fin_law`` (thesis drag form, RK4 at 25 ms, the env's
+  default) with each robot's fins on a gait near 30 deg / 1.4 Hz through the thrust map,
+  advanced in chunks of 0.25 s (one env control period), B = 256 (``batoid_batched_rtf``).
   For Swimmer-v5 (one robot): ``swimmer_raw_rtf`` = env steps/s x ``env.unwrapped.dt``
   (0.04 s).
 * **Env steps/s**: ``env.step`` calls per wall second of ONE env made with ``gymnasium.make``
   (default wrappers), with pre-generated uniform random actions in [-1, 1] and a reset
   whenever an episode ends (resets count in the time). ``SnakePathFollowing-v0`` at its default
   control period (0.1 s per step), in ``action_mode="gait"`` (default) and ``"joint"``;
-  ``Swimmer-v5`` at its default frame skip.
+  ``BatoidWaypoint-v0`` at its default control period (0.25 s) in ``action_mode="gait"``
+  (default, ``batoid_env_steps_per_s``) and ``"force"``; ``Swimmer-v5`` at its default frame
+  skip.
 
 Targets (informational; the script exits 0 whether they pass or not):
 
 * ``snake_batched_rtf`` >= 3 x ``swimmer_raw_rtf``;
-* ``snake_env_steps_per_s`` >= 2,000 steps/s at the default control period.
+* ``snake_env_steps_per_s`` >= 2,000 steps/s at the default control period;
+* ``batoid_env_steps_per_s`` >= 5,000 steps/s at the default control period.
 
 ``--json`` prints exactly one JSON object on stdout; progress lines always go to stderr.
 On Linux each timed window also records how many CPUs OTHER processes kept busy meanwhile
@@ -58,6 +64,8 @@ import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402, F401  (registers SnakePathFollowing-v0)
+from envs.batoid.dynamics import STATE_SIZE, BatoidBody  # noqa: E402
+from envs.batoid.thrust import FinThrustMap  # noqa: E402
 from envs.snake.gait import Gait  # noqa: E402
 from envs.snake.params import SnakeParams  # noqa: E402
 from envs.snake.simulator import SnakeSimulator  # noqa: E402
@@ -68,7 +76,11 @@ ENV_STEPS_PER_CLOCK_CHECK = 16
 N_ACTIONS = 8192  # pre-generated actions, cycled
 TARGET_RTF_RATIO = 3.0
 TARGET_ENV_STEPS_PER_S = 2000.0
+TARGET_BATOID_ENV_STEPS_PER_S = 5000.0
+BATOID_CHUNK = 0.25  # [s] per step_fin_law call (the env's control period)
+BATOID_DT = 0.025  # [s] RK4 step (the env's default)
 SNAKE_ID = "SnakePathFollowing-v0"
+BATOID_ID = "BatoidWaypoint-v0"
 SWIMMER_ID = "Swimmer-v5"
 NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which the table warns
 
@@ -159,6 +171,40 @@ class SimBench:
         return {"value": self.batch_size * simulated / wall, "calls": calls, "wall_s": wall}
 
 
+class BatoidSimBench:
+    """RTF of the batched batoid body driven through the fin thrust map (gaits held)."""
+
+    def __init__(self, batch_size: int) -> None:
+        self.batch_size = batch_size
+        self.body = BatoidBody()
+        rng = np.random.default_rng(0)
+        amplitude = np.radians(rng.uniform(25.0, 30.0, (batch_size, 2)))  # slight turns
+        self.stall, self.inv_slip = FinThrustMap().law_coefficients(amplitude, 1.4)
+        self.n_steps = round(BATOID_CHUNK / BATOID_DT)
+        self.state = np.zeros((batch_size, STATE_SIZE))
+        self._advance()  # numba compilation (or cache load)
+
+    def _advance(self) -> None:
+        self.body.step_fin_law(self.state, self.stall, self.inv_slip, BATOID_DT, self.n_steps)
+
+    def run(self, budget: float) -> dict:
+        self.state[:] = 0.0
+        calls = 0
+        start = time.perf_counter()
+        deadline = start + budget
+        while True:
+            self._advance()
+            calls += 1
+            now = time.perf_counter()
+            if now >= deadline:
+                break
+        wall = now - start
+        if not np.isfinite(self.state).all():
+            raise RuntimeError("batoid simulation diverged")
+        simulated = calls * self.n_steps * BATOID_DT
+        return {"value": self.batch_size * simulated / wall, "calls": calls, "wall_s": wall}
+
+
 class EnvBench:
     """Steps/s of one gym.make env with pre-generated random actions, resetting at episode ends."""
 
@@ -239,11 +285,16 @@ def measure(budget: float, repeats: int) -> dict:
     # The same B = 256 kernel on ONE numba thread: what the batching alone buys, and a figure
     # that other processes on the machine disturb far less.
     benches[f"snake_batched_b{BATCH_SIZES[-1]}_1thread"] = SimBench(BATCH_SIZES[-1], 1).run
+    benches["batoid_batched_b256"] = BatoidSimBench(256).run
     snake = EnvBench(SNAKE_ID, seed=0)
     snake_joint = EnvBench(SNAKE_ID, seed=1, action_mode="joint")
     swimmer = EnvBench(SWIMMER_ID, seed=2)
+    batoid = EnvBench(BATOID_ID, seed=3)
+    batoid_force = EnvBench(BATOID_ID, seed=4, action_mode="force")
     benches["snake_env"] = snake.run
     benches["snake_env_joint"] = snake_joint.run
+    benches["batoid_env"] = batoid.run
+    benches["batoid_env_force"] = batoid_force.run
     benches["swimmer_env"] = swimmer.run
     log(f"warm-up done in {time.perf_counter() - t_start:.1f} s")
 
@@ -260,7 +311,7 @@ def measure(budget: float, repeats: int) -> dict:
                 else f"  (other processes: {meter.other_cpus:.2f} CPUs)"
             )
             log(f"repeat {r + 1}/{repeats} {name:<26} {sample['value']:>10.0f}{load}")
-    for env in (snake, snake_joint, swimmer):
+    for env in (snake, snake_joint, swimmer, batoid, batoid_force):
         env.close()
 
     best = {name: max(s["value"] for s in runs) for name, runs in samples.items()}
@@ -282,12 +333,20 @@ def measure(budget: float, repeats: int) -> dict:
             "ratio_batched_rtf_1thread_vs_swimmer": v["snake_batched_b256_1thread"] / swimmer_rtf,
             "ratio_env_steps_vs_swimmer": v["snake_env"] / v["swimmer_env"],
             "ratio_env_rtf_vs_swimmer": v["snake_env"] * snake.dt / swimmer_rtf,
+            "batoid_batched_rtf": v["batoid_batched_b256"],
+            "batoid_env_steps_per_s": v["batoid_env"],
+            "batoid_env_force_steps_per_s": v["batoid_env_force"],
+            "batoid_env_rtf": v["batoid_env"] * batoid.dt,
+            "ratio_batoid_batched_rtf_vs_swimmer": v["batoid_batched_b256"] / swimmer_rtf,
+            "ratio_batoid_env_steps_vs_swimmer": v["batoid_env"] / v["swimmer_env"],
         }
 
     result = figures(best)
     targets = {
         "batched_rtf_ge_3x_swimmer": result["ratio_batched_rtf_vs_swimmer"] >= TARGET_RTF_RATIO,
         "env_steps_ge_2000_per_s": result["snake_env_steps_per_s"] >= TARGET_ENV_STEPS_PER_S,
+        "batoid_env_steps_ge_5000_per_s": result["batoid_env_steps_per_s"]
+        >= TARGET_BATOID_ENV_STEPS_PER_S,
     }
     resets = {
         name: sum(s["resets"] for s in runs)
@@ -300,6 +359,7 @@ def measure(budget: float, repeats: int) -> dict:
             "targets": {
                 "batched_rtf_ratio_min": TARGET_RTF_RATIO,
                 "env_steps_per_s_min": TARGET_ENV_STEPS_PER_S,
+                "batoid_env_steps_per_s_min": TARGET_BATOID_ENV_STEPS_PER_S,
                 "pass": targets,
             },
             "median": figures(median),
@@ -322,6 +382,8 @@ def measure(budget: float, repeats: int) -> dict:
                 "snake_integration_step_s": sim0.dt,
                 "snake_env_control_period_s": snake.dt,
                 "swimmer_dt_s": swimmer.dt,
+                "batoid_integration_step_s": BATOID_DT,
+                "batoid_env_control_period_s": batoid.dt,
                 "numba_threads": numba.get_num_threads(),
                 "numba_threading_layer": _threading_layer(),
                 "cpu_count": os.cpu_count(),
@@ -377,6 +439,9 @@ def print_table(r: dict) -> None:
         ("snake env step (joint actions)", r["snake_env_joint_steps_per_s"], "steps/s"),
         ("Swimmer-v5 env step", r["swimmer_env_steps_per_s"], "steps/s"),
         ("snake env RTF (steps/s x 0.1 s)", r["snake_env_rtf"], "robot-s/s"),
+        ("batoid batched RTF, B = 256", r["batoid_batched_rtf"], "robot-s/s"),
+        ("batoid env step (gait actions)", r["batoid_env_steps_per_s"], "steps/s"),
+        ("batoid env step (force actions)", r["batoid_env_force_steps_per_s"], "steps/s"),
     ]
     med = r["median"]
     keys = [
@@ -389,6 +454,9 @@ def print_table(r: dict) -> None:
         "snake_env_joint_steps_per_s",
         "swimmer_env_steps_per_s",
         "snake_env_rtf",
+        "batoid_batched_rtf",
+        "batoid_env_steps_per_s",
+        "batoid_env_force_steps_per_s",
     ]
     print(f"{m['statistic']}, {m['budget_s_per_repeat']} s each; {m['timestamp']}")
     print(
@@ -412,6 +480,8 @@ def print_table(r: dict) -> None:
         ("  same, 1 numba thread", "ratio_batched_rtf_1thread_vs_swimmer"),
         ("env steps/s / env steps/s", "ratio_env_steps_vs_swimmer"),
         ("env RTF / raw RTF", "ratio_env_rtf_vs_swimmer"),
+        ("batoid batched RTF / raw RTF", "ratio_batoid_batched_rtf_vs_swimmer"),
+        ("batoid env steps/s / env steps/s", "ratio_batoid_env_steps_vs_swimmer"),
     ):
         print(f"{label:<34}{r[key]:>12.2f}{med[key]:>12.2f}")
     print()
@@ -426,6 +496,11 @@ def print_table(r: dict) -> None:
             f"single-env step >= {t['env_steps_per_s_min']:,.0f} steps/s (0.1 s control)",
             f"{r['snake_env_steps_per_s']:,.0f} steps/s",
             t["pass"]["env_steps_ge_2000_per_s"],
+        ),
+        (
+            f"batoid env step >= {t['batoid_env_steps_per_s_min']:,.0f} steps/s (0.25 s control)",
+            f"{r['batoid_env_steps_per_s']:,.0f} steps/s",
+            t["pass"]["batoid_env_steps_ge_5000_per_s"],
         ),
     )
     print("targets (informational)")
