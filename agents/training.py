@@ -146,7 +146,7 @@ def train(config: Config, run_dir: Path, resume: bool = False, progress: bool = 
     kwargs = config.env.kwargs
 
     def make_eval_env(scenario: str):
-        return gym.make(config.env.id, **{**kwargs, "scenario": scenario})
+        return gym.make(config.env.id, **{**kwargs, **spec.scenario_kwargs(scenario)})
 
     task_metrics = TaskMetricsCallback()
     evaluation = EvaluationCallback(

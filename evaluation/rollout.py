@@ -20,6 +20,9 @@ SERIES_KEYS = (
     "mean_power",
     "joint_offset",
     "omega",
+    "fin_amplitudes",
+    "fin_frequencies",
+    "fin_forces",
 )
 
 
@@ -34,8 +37,14 @@ class Episode:
     frames: list[np.ndarray] = field(default_factory=list)
 
 
-def rollout(env, policy: Policy, seed: int, record_frames: bool = False) -> Episode:
-    """One episode of ``policy`` in the single (gymnasium) ``env`` from ``reset(seed=seed)``."""
+def rollout(
+    env, policy: Policy, seed: int, record_frames: bool = False, frame_every: int = 1
+) -> Episode:
+    """One episode of ``policy`` in the single (gymnasium) ``env`` from ``reset(seed=seed)``.
+
+    With ``record_frames`` (an env made with ``render_mode="rgb_array"``), the frames after
+    reset and after every ``frame_every``-th step are kept.
+    """
     obs, _ = env.reset(seed=seed)
     policy.reset()
     series: dict[str, list[float]] = {k: [] for k in SERIES_KEYS}
@@ -49,7 +58,7 @@ def rollout(env, policy: Policy, seed: int, record_frames: bool = False) -> Epis
         for key in SERIES_KEYS:
             if key in info:
                 series[key].append(info[key])
-        if record_frames:
+        if record_frames and len(actions) % frame_every == 0:
             frames.append(env.render())
         if terminated or truncated:
             break
@@ -65,13 +74,17 @@ def rollout(env, policy: Policy, seed: int, record_frames: bool = False) -> Epis
 # Boolean episode metrics become rates under these names.
 RATE_NAMES = {
     "diverged": "divergence_rate",
-    "converged": "success_rate",
-    "completed": "success_rate",
+    "converged": "convergence_rate",
+    "completed": "completion_rate",
 }
 
 
 def aggregate(metrics: list[dict[str, Any]]) -> dict[str, float]:
-    """Mean of each numeric metric over episodes (None values skipped), booleans as rates."""
+    """Mean of each numeric metric over episodes (None values skipped), booleans as rates.
+
+    ``success_rate`` is the task's success: the completion rate on waypoint courses (batoid),
+    else the convergence rate (snake path following).
+    """
     out: dict[str, float] = {}
     for key in metrics[0] if metrics else []:
         values = [m.get(key) for m in metrics]
@@ -81,4 +94,7 @@ def aggregate(metrics: list[dict[str, Any]]) -> dict[str, float]:
         numbers = [float(v) for v in values if isinstance(v, int | float) and math.isfinite(v)]
         if numbers:
             out[key] = float(np.mean(numbers))
+    success = out.get("completion_rate", out.get("convergence_rate"))
+    if success is not None:
+        out["success_rate"] = success
     return out

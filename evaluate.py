@@ -1,0 +1,204 @@
+"""Evaluate learned policies beside the papers' controllers on scenario suites; write a report.
+
+    python evaluate.py --run RUN_DIR [--baseline {los,ilos,lqr}] [--suite NAME] ...
+    python evaluate.py --model PATH [--env ID] [--baseline ...] ...
+    python evaluate.py --controller {los,ilos,lqr} [--baseline ...] [--suite NAME] ...
+      common: [--episodes N] [--seed S] [--max-seconds T] [--out DIR] [--video]
+
+Every controller runs the same scenarios with the same seeds (evaluation/suites.py). Writes
+``metrics.json`` (schema: evaluation/README.md), ``report.md``, ``plots/<scenario>.png`` and,
+with ``--video``, ``videos/<controller>-<scenario>.gif`` to ``--out`` (default
+``reports/<label>-<timestamp>/``). Progress goes to stderr. Exit codes: 0 done, 2 bad input
+(one line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+FRAME_EVERY = 5  # video: every 5th control step ...
+GIF_FPS = 10  # ... played at 10 frames/s (5x real time at the 0.1 s control period)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage block
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be > 0 (got {text})")
+        return value
+
+    return parse
+
+
+def _nonnegative_int(text: str) -> int:
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0 (got {text!r})")
+    return int(text)
+
+
+def _parser() -> argparse.ArgumentParser:
+    controllers = ["los", "ilos", "lqr"]
+    p = _Parser(
+        prog="evaluate.py",
+        description="Learned policies and the papers' controllers side by side: metrics.json, "
+        "report.md and plots (schema: evaluation/README.md).",
+    )
+    who = p.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", type=Path, metavar="RUN_DIR", help="a training run folder")
+    who.add_argument("--model", type=Path, metavar="PATH", help="an SB3 model zip (PPO or SAC)")
+    who.add_argument("--controller", choices=controllers, help="evaluate a paper controller")
+    p.add_argument(
+        "--baseline",
+        choices=controllers,
+        help="controller to compare with (default for --run/--model: the robot's paper "
+        "controller; none for --controller)",
+    )
+    p.add_argument(
+        "--env",
+        metavar="ID",
+        help="env of a --model outside a run folder (default SnakePathFollowing-v0)",
+    )
+    p.add_argument(
+        "--suite",
+        help="scenario suite (snake: paper, randomized, current; "
+        "batoid: courses, randomized; default: paper / courses)",
+    )
+    p.add_argument(
+        "--episodes",
+        type=_positive(int),
+        default=1,
+        metavar="N",
+        help="episodes per scenario (default 1)",
+    )
+    p.add_argument(
+        "--seed",
+        type=_nonnegative_int,
+        default=0,
+        metavar="S",
+        help="added to every scenario seed (default 0)",
+    )
+    p.add_argument(
+        "--max-seconds",
+        type=_positive(float),
+        metavar="T",
+        help="cap every episode at T simulated seconds (quick looks and tests)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="output folder (default reports/<label>-<timestamp>/)",
+    )
+    p.add_argument(
+        "--video",
+        action="store_true",
+        help="GIF of the first scenario's first episode per controller",
+    )
+    return p
+
+
+def _evaluate(args: argparse.Namespace, command: list[str]) -> Path:
+    from evaluation import EvaluationError
+    from evaluation.controllers import default_baseline, paper_controller
+    from evaluation.learned import load_model, load_run
+    from evaluation.plots import scenario_figure
+    from evaluation.report import metrics_document, render_report, write_json
+    from evaluation.runner import run_suite
+    from evaluation.suites import get_suite
+    from evaluation.video import write_gif
+
+    if args.controller:
+        subject, env_kwargs, label = paper_controller(args.controller), {}, args.controller
+    else:
+        learned = load_run(args.run) if args.run else load_model(args.model, args.env)
+        subject, env_kwargs, label = learned.controller, learned.env_kwargs, learned.label
+    env_id = subject.env_id
+    if args.env is not None and args.env != env_id:
+        raise EvaluationError(f"--env {args.env}: the evaluated controller drives {env_id}")
+    suite, scenarios = get_suite(env_id, args.suite)
+    baseline_name = args.baseline or (None if args.controller else default_baseline(env_id))
+    if baseline_name == subject.name:
+        raise EvaluationError(f"--baseline {baseline_name} is the evaluated controller itself")
+    controllers = [subject]
+    if baseline_name:
+        controllers.append(paper_controller(baseline_name, env_id))
+        label += f"-vs-{baseline_name}"
+    out = args.out or Path("reports") / f"{label}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out.mkdir(parents=True, exist_ok=True)
+
+    names = ", ".join(c.name for c in controllers)
+    print(
+        f"evaluating {names} on {env_id}, suite {suite}: "
+        f"{len(scenarios)} scenarios x {args.episodes} episode(s)",
+        file=sys.stderr,
+    )
+    results = run_suite(
+        env_id,
+        env_kwargs,
+        controllers,
+        scenarios,
+        args.episodes,
+        args.seed,
+        args.max_seconds,
+        FRAME_EVERY if args.video else None,
+    )
+    plots = {}
+    for r in results:
+        episodes = {name: run.first for name, run in r.runs.items()}
+        path = out / "plots" / f"{r.scenario.name}.png"
+        scenario_figure(f"{env_id} / {suite} / {r.scenario.name}", episodes, r.reference_path, path)
+        plots[r.scenario.name] = str(path.relative_to(out))
+    videos = {}
+    if args.video:
+        first = results[0]
+        for name, run in first.runs.items():
+            path = out / "videos" / f"{name}-{first.scenario.name}.gif"
+            write_gif(run.first.frames, path, GIF_FPS)
+            videos[name] = str(path.relative_to(out))
+    document = metrics_document(
+        env_id=env_id,
+        suite=suite,
+        controllers=controllers,
+        baseline=baseline_name,
+        env_kwargs=env_kwargs,
+        episodes=args.episodes,
+        seed=args.seed,
+        max_seconds=args.max_seconds,
+        results=results,
+        plots=plots,
+        videos=videos,
+        command=command,
+        created=time.strftime("%Y-%m-%dT%H:%M:%S"),
+    )
+    write_json(document, out / "metrics.json")
+    (out / "report.md").write_text(render_report(document))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    command = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(command)
+    from evaluation import EvaluationError
+
+    try:
+        out = _evaluate(args, command)
+    except EvaluationError as exc:
+        print(f"evaluate.py: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"report: {out / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

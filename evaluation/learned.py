@@ -1,0 +1,131 @@
+"""Learned policies from local training runs or model files, as evaluation controllers.
+
+Models are loaded from local paths only. A run folder (``agents/training.py``) gives the env
+id and arguments the policy was trained on (``config.yaml``), the algorithm, and the model:
+``final/model.zip``, else the latest checkpoint. A ``vecnormalize.pkl`` beside the model is
+used for its observation statistics only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from agents.callbacks import latest_checkpoint
+from agents.config import Config, ConfigError, load_config
+from agents.policy import AgentPolicy
+from agents.training import ALGORITHMS
+from evaluation import EvaluationError
+from evaluation.controllers import SNAKE_ENV, Controller, require_env
+
+POLICY_NAME = "policy"  # the learned policy's name in reports and metrics.json
+RUN_CONFIG_DEPTH = 3  # a model may sit in <run>/final/ or <run>/checkpoints/<steps>/
+
+
+@dataclass(frozen=True)
+class LearnedPolicy:
+    """A loaded policy with the env arguments it was trained on and a label for reports."""
+
+    controller: Controller
+    env_kwargs: dict[str, Any]
+    label: str
+
+
+def _read_config(path: Path) -> Config:
+    try:
+        return load_config(path)
+    except ConfigError as exc:
+        raise EvaluationError(str(exc)) from None
+
+
+def _load_sb3(path: Path, algo: str | None):
+    """The SB3 model at ``path``: of the named algorithm, else PPO, else SAC."""
+    names = [algo] if algo else list(ALGORITHMS)
+    errors = []
+    for name in names:
+        try:
+            return name, ALGORITHMS[name].load(path, device="cpu")
+        except Exception as exc:  # SB3 raises many kinds for a mismatched or broken zip
+            errors.append(f"{name}: {exc}")
+    raise EvaluationError(f"{path}: cannot load a {'/'.join(names)} model ({'; '.join(errors)})")
+
+
+def _normalizer(path: Path, env_id: str, env_kwargs: dict[str, Any]) -> VecNormalize | None:
+    if not path.is_file():
+        return None
+    venv = DummyVecEnv([lambda: gym.make(env_id, **env_kwargs)])
+    normalizer = VecNormalize.load(str(path), venv)
+    normalizer.training = False
+    normalizer.norm_reward = False
+    return normalizer
+
+
+def _learned(
+    model_path: Path, env_id: str, env_kwargs: dict[str, Any], algo: str | None, label: str
+) -> LearnedPolicy:
+    require_env(env_id)
+    algo, model = _load_sb3(model_path, algo)
+    env = gym.make(env_id, **env_kwargs)
+    for space in ("observation_space", "action_space"):
+        ours, theirs = getattr(env, space).shape, getattr(model, space).shape
+        if ours != theirs:
+            raise EvaluationError(
+                f"{model_path}: the model's {space} {theirs} does not fit {env_id} {ours} "
+                "(evaluate it from its run folder, or with the env arguments it was trained on)"
+            )
+    env.close()
+    normalizer = _normalizer(model_path.parent / "vecnormalize.pkl", env_id, env_kwargs)
+    controller = Controller(
+        POLICY_NAME,
+        env_id,
+        lambda _env: AgentPolicy(model, normalizer),
+        f"{algo.upper()} model {model_path}"
+        + (" with observation normalization" if normalizer else ""),
+    )
+    return LearnedPolicy(controller, dict(env_kwargs), label)
+
+
+def load_run(run_dir: Path) -> LearnedPolicy:
+    """The policy of a training run folder, on the env it was trained for."""
+    if not run_dir.is_dir():
+        raise EvaluationError(f"{run_dir}: no such run folder")
+    if not (run_dir / "config.yaml").is_file():
+        raise EvaluationError(f"{run_dir}: not a run folder (no config.yaml)")
+    config = _read_config(run_dir / "config.yaml")
+    model_path = run_dir / "final" / "model.zip"
+    if not model_path.is_file():
+        checkpoint = latest_checkpoint(run_dir / "checkpoints")
+        if checkpoint is None or not (checkpoint / "model.zip").is_file():
+            raise EvaluationError(f"{run_dir}: no model (no final/model.zip and no checkpoint)")
+        model_path = checkpoint / "model.zip"
+    return _learned(
+        model_path, config.env.id, config.env.kwargs, config.algo.name, config.experiment.name
+    )
+
+
+def _run_config_of(model_path: Path) -> Path | None:
+    """The config.yaml of the run folder holding ``model_path``, if it is inside one."""
+    for folder in list(model_path.resolve().parents)[:RUN_CONFIG_DEPTH]:
+        if (folder / "config.yaml").is_file():
+            return folder / "config.yaml"
+    return None
+
+
+def load_model(model_path: Path, env_id: str | None = None) -> LearnedPolicy:
+    """A model zip; its run's env and algorithm if it is inside a run folder, else ``env_id``
+    (default SnakePathFollowing-v0) with default arguments and PPO-then-SAC detection."""
+    if not model_path.is_file():
+        raise EvaluationError(f"{model_path}: no such model file")
+    config_path = _run_config_of(model_path)
+    if config_path is None:
+        return _learned(model_path, env_id or SNAKE_ENV, {}, None, model_path.stem)
+    config = _read_config(config_path)
+    if env_id is not None and env_id != config.env.id:
+        raise EvaluationError(f"{model_path}: its run was trained on {config.env.id}, not {env_id}")
+    return _learned(
+        model_path, config.env.id, config.env.kwargs, config.algo.name, config.experiment.name
+    )

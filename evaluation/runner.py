@@ -1,0 +1,121 @@
+"""Run every controller on every scenario of a suite, with the same seeds, and measure them."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any, TextIO
+
+import gymnasium as gym
+import numpy as np
+
+from evaluation import EvaluationError
+from evaluation.controllers import Controller
+from evaluation.metrics import combine_episodes, episode_metrics
+from evaluation.rollout import Episode, rollout
+from evaluation.suites import Scenario
+
+
+@dataclass
+class ControllerRun:
+    """One controller on one scenario: per-episode metrics, their combination, episode 0."""
+
+    seeds: list[int]
+    episodes: list[dict[str, Any]]
+    metrics: dict[str, Any]
+    first: Episode
+
+
+@dataclass
+class ScenarioResult:
+    scenario: Scenario
+    env_kwargs: dict[str, Any]
+    runs: dict[str, ControllerRun] = field(default_factory=dict)
+    reference_path: np.ndarray | None = None  # (K, 2) polyline of the path, world frame
+
+
+def reference_path(env: gym.Env, positions: np.ndarray) -> np.ndarray | None:
+    """The reference path near ``positions`` (world frame): the course of a waypoint task
+    (``task.courses``), else the straight ``task.path`` over the along-track range."""
+    task = getattr(env.unwrapped, "task", None)
+    courses = getattr(task, "courses", None)
+    if courses is not None:
+        return courses.course(0).copy()
+    path = getattr(task, "path", None)
+    if path is None or len(positions) == 0:
+        return None
+    along = path.to_frame(positions)[:, 0]
+    margin = 0.1 * (along.max() - along.min()) + 0.5
+    ends = np.array([[along.min() - margin, 0.0], [along.max() + margin, 0.0]])
+    return path.from_frame(ends)
+
+
+def scenario_env_kwargs(
+    base: dict[str, Any], scenario: Scenario, max_seconds: float | None
+) -> dict[str, Any]:
+    """Env arguments of a scenario: the base (run) arguments, the scenario's overrides, the cap."""
+    kwargs = {**base, **scenario.overrides}
+    if max_seconds is not None:
+        kwargs["max_episode_seconds"] = max_seconds
+    return kwargs
+
+
+def _summary(name: str, metrics: dict[str, Any]) -> str:
+    conv = metrics["convergence_time_s"]
+    steady = metrics["steady_state_mean_abs_cross_track_m"]
+    text = f"{name}: " + ("not converged" if conv is None else f"converged {conv:.1f} s")
+    if steady is not None:
+        text += f", steady |p_y| {steady:.3f} m"
+    return text + (", DIVERGED" if metrics["diverged"] else "")
+
+
+def run_suite(
+    env_id: str,
+    base_kwargs: dict[str, Any],
+    controllers: list[Controller],
+    scenarios: tuple[Scenario, ...],
+    episodes: int,
+    seed: int,
+    max_seconds: float | None = None,
+    frame_every: int | None = None,
+    log: TextIO | None = None,
+) -> list[ScenarioResult]:
+    """All controllers on all scenarios (``episodes`` each); with ``frame_every``, episode 0 of
+    the first scenario records every ``frame_every``-th frame. Progress goes to ``log``
+    (default: the current ``sys.stderr``)."""
+    log = log or sys.stderr
+    results = []
+    for index, scenario in enumerate(scenarios):
+        start = time.perf_counter()
+        kwargs = scenario_env_kwargs(base_kwargs, scenario, max_seconds)
+        result = ScenarioResult(scenario, kwargs)
+        seeds = scenario.episode_seeds(seed, episodes)
+        record = frame_every is not None and index == 0
+        for controller in controllers:
+            try:
+                env = gym.make(env_id, render_mode="rgb_array" if record else None, **kwargs)
+            except (TypeError, ValueError) as exc:  # env arguments the env does not accept
+                raise EvaluationError(f"scenario {scenario.name}: {exc}") from None
+            policy = controller.make_policy(env)
+            runs = [
+                rollout(
+                    env, policy, s, record_frames=record and j == 0, frame_every=frame_every or 1
+                )
+                for j, s in enumerate(seeds)
+            ]
+            env.close()
+            per_episode = [episode_metrics(run) for run in runs]
+            result.runs[controller.name] = ControllerRun(
+                seeds, per_episode, combine_episodes(per_episode), runs[0]
+            )
+        # Every controller followed the same path: draw it over the range all of them covered.
+        positions = np.concatenate([r.first.series["position"] for r in result.runs.values()])
+        result.reference_path = reference_path(env, positions)
+        results.append(result)
+        lines = "; ".join(_summary(n, r.metrics) for n, r in result.runs.items())
+        elapsed = time.perf_counter() - start
+        print(
+            f"[{index + 1}/{len(scenarios)}] {scenario.name}: {lines} ({elapsed:.1f} s)", file=log
+        )
+    return results

@@ -1,0 +1,265 @@
+"""evaluate.py: suites x controllers -> metrics.json, report.md, plots and GIFs; bad input."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from matplotlib.image import imread
+from PIL import Image
+
+import envs  # noqa: F401  (registers the env ids)
+import evaluate
+import train
+from agents.config import dump_config, load_config
+from baselines.lqr import LQRPolicy
+from envs.batoid.courses import NAMED_COURSES
+from envs.snake.scenarios import PAPER_SCENARIOS
+from evaluation.metrics import episode_metrics
+from evaluation.plots import scenario_figure
+from evaluation.report import winner
+from evaluation.rollout import rollout
+from evaluation.runner import reference_path
+
+ROOT = Path(__file__).resolve().parents[1]
+BATOID = "BatoidWaypoint-v0"
+
+SCENARIO_KEYS = {  # metrics.json: results[controller][scenario] (see evaluation/README.md)
+    "convergence_time_s": (float, type(None)),
+    "converged": bool,
+    "steady_state_mean_abs_cross_track_m": float,
+    "steady_state_rms_cross_track_m": float,
+    "forward_velocity_m_s": float,
+    "energy_j": (float, type(None)),
+    "energy_per_m_j": (float, type(None)),
+    "diverged": bool,
+    "episode_return": float,
+    "duration_s": float,
+    "episodes": list,
+}
+TOP_KEYS = {
+    "schema_version": int,
+    "created": str,
+    "command": list,
+    "env_id": str,
+    "suite": str,
+    "episodes_per_scenario": int,
+    "seed": int,
+    "max_seconds": (float, type(None)),
+    "env_kwargs": dict,
+    "subject": str,
+    "baseline": (str, type(None)),
+    "controllers": dict,
+    "settings": dict,
+    "metric_definitions": dict,
+    "scenarios": list,
+    "results": dict,
+    "aggregates": dict,
+    "comparison": (dict, type(None)),
+    "files": dict,
+}
+
+
+def run_cli(argv: list[str], capsys) -> tuple[int, str]:
+    """Exit code and stderr of ``evaluate.py argv`` (in-process)."""
+    try:
+        code = evaluate.main(argv)
+    except SystemExit as exc:  # argparse errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+def load_metrics(out: Path) -> dict:
+    return json.loads((out / "metrics.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def los_paper(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("los_paper")
+    assert evaluate.main(["--controller", "los", "--suite", "paper", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory) -> Path:
+    """A PPO run of the smoke config, 1024 steps."""
+    run_dir = tmp_path_factory.mktemp("tiny") / "run"
+    settings = [
+        "train.total_timesteps=1024",
+        "train.eval_interval=1024",
+        "train.checkpoint_interval=1024",
+        "env.n_envs=4",
+        "algo.ppo.n_steps=128",
+        "algo.ppo.batch_size=128",
+    ]
+    args = ["--config", str(ROOT / "configs/smoke.yaml"), "--run-dir", str(run_dir)]
+    assert train.main([*args, *(a for s in settings for a in ("--set", s)), "--no-progress"]) == 0
+    return run_dir
+
+
+def test_los_converges_in_every_paper_scenario(los_paper):
+    """Spec §9: LOS converges in all six trials (within 60 s; steady mean |p_y| < 0.05 m)."""
+    results = load_metrics(los_paper)["results"]["los"]
+    assert sorted(results) == sorted(PAPER_SCENARIOS)
+    for name, m in results.items():
+        assert m["converged"] and not m["diverged"], name
+        assert m["convergence_time_s"] <= 60.0, name
+        assert m["steady_state_mean_abs_cross_track_m"] < 0.05, name
+        assert m["steady_state_rms_cross_track_m"] >= m["steady_state_mean_abs_cross_track_m"]
+        assert 0.05 < m["forward_velocity_m_s"] < 0.3, name
+        assert m["energy_j"] > 0 and m["energy_per_m_j"] > 0, name
+
+
+def test_metrics_json_schema(los_paper):
+    doc = load_metrics(los_paper)
+    for key, kind in TOP_KEYS.items():
+        assert isinstance(doc[key], kind), key
+    assert doc["subject"] == "los" and doc["baseline"] is None and doc["comparison"] is None
+    assert [s["name"] for s in doc["scenarios"]] == list(doc["results"]["los"])
+    for scenario in doc["scenarios"]:
+        assert {"overrides", "env_kwargs", "seeds"} <= set(scenario)
+        assert all(isinstance(s, int) for s in scenario["seeds"])
+    for metrics in doc["results"]["los"].values():
+        for key, kind in SCENARIO_KEYS.items():
+            assert isinstance(metrics[key], kind), key
+        (episode,) = metrics["episodes"]
+        assert isinstance(episode["seed"], int) and set(episode) == set(metrics) - {"episodes"} | {
+            "seed"
+        }
+    for agg in doc["aggregates"]["los"].values():
+        assert set(agg) == {"mean", "std", "n"} and isinstance(agg["n"], int)
+    assert doc["aggregates"]["los"]["converged"]["mean"] == 1.0
+    assert set(doc["metric_definitions"]) >= set(SCENARIO_KEYS) - {"episodes"}
+
+
+def test_every_plot_exists_and_is_not_blank(los_paper):
+    plots = load_metrics(los_paper)["files"]["plots"]
+    assert sorted(plots) == sorted(PAPER_SCENARIOS)
+    report = (los_paper / "report.md").read_text()
+    for path in plots.values():
+        image = imread(los_paper / path)
+        assert image.shape[0] > 300 and image[..., :3].std() > 0.05, path
+        assert f"]({path})" in report
+
+
+@pytest.mark.slow
+def test_policy_vs_baseline_end_to_end(tiny_run, tmp_path, capsys):
+    out = tmp_path / "report"
+    argv = ["--run", str(tiny_run), "--suite", "paper", "--episodes", "1"]
+    code, err = run_cli([*argv, "--max-seconds", "10", "--out", str(out)], capsys)
+    assert code == 0, err
+    assert err.count("[") >= 6  # one progress line per scenario
+    doc = load_metrics(out)
+    assert doc["subject"] == "policy" and doc["baseline"] == "los"
+    assert set(doc["results"]) == {"policy", "los"}
+    for name in PAPER_SCENARIOS:  # the same scenarios with the same seeds
+        runs = [doc["results"][c][name]["episodes"] for c in ("policy", "los")]
+        assert [e["seed"] for e in runs[0]] == [e["seed"] for e in runs[1]]
+    assert doc["comparison"]["steady_state_mean_abs_cross_track_m"]["winner"] in (
+        "policy",
+        "los",
+        "tie",
+    )
+    report = (out / "report.md").read_text()
+    summary = report.split("## Summary")[1].split("## Scenarios")[0]
+    header = next(line for line in summary.splitlines() if line.startswith("| metric"))
+    assert "| policy | los |" in header and "winner" in header and "rel. diff." in header
+    assert "| `steady_state_mean_abs_cross_track_m` |" in summary
+    assert "Lower is better" in summary and "higher is better" in summary
+    for path in doc["files"]["plots"].values():
+        assert imread(out / path)[..., :3].std() > 0.05
+
+
+@pytest.mark.slow
+def test_model_zip_inside_and_outside_a_run_folder(tiny_run, tmp_path, capsys):
+    inside = tiny_run / "final" / "model.zip"
+    outside = tmp_path / "loose" / "model.zip"
+    outside.parent.mkdir()
+    shutil.copy(inside, outside)  # no config.yaml: default env arguments, PPO detected
+    for model, label in ((inside, "normalization"), (outside, "PPO model")):
+        out = tmp_path / model.parent.name
+        args = ["--model", str(model), "--max-seconds", "2", "--out", str(out)]
+        code, err = run_cli(args, capsys)
+        assert code == 0, err
+        assert label in load_metrics(out)["controllers"]["policy"]["description"]
+
+
+def test_video_writes_an_animated_gif(tmp_path, capsys):
+    out = tmp_path / "video"
+    args = ["--controller", "los", "--max-seconds", "5", "--video", "--out", str(out)]
+    code, err = run_cli(args, capsys)
+    assert code == 0, err
+    (path,) = load_metrics(out)["files"]["videos"].values()
+    with Image.open(out / path) as gif:
+        assert gif.n_frames == 11  # reset + every 5th of 50 steps
+        assert np.asarray(gif.convert("RGB")).std() > 5
+    assert f"]({path})" in (out / "report.md").read_text()
+
+
+def test_lqr_completes_every_course(tmp_path, capsys):
+    out = tmp_path / "lqr"
+    code, err = run_cli(["--controller", "lqr", "--suite", "courses", "--out", str(out)], capsys)
+    assert code == 0, err
+    results = load_metrics(out)["results"]["lqr"]
+    assert sorted(results) == ["line", "square", "zigzag"]
+    for name, m in results.items():
+        assert m["completed"] and m["time_to_finish_s"] > 0 and not m["diverged"], name
+
+
+@pytest.fixture()
+def config_only_run(tmp_path) -> Path:
+    run = tmp_path / "empty-run"
+    run.mkdir()
+    dump_config(load_config(ROOT / "configs/smoke.yaml"), run / "config.yaml")
+    return run
+
+
+BAD_INPUTS = {
+    "missing run folder": ["--run", "/nonexistent/run"],
+    "run without a model": ["--run", "{config_only_run}"],
+    "missing model": ["--model", "/nonexistent/model.zip"],
+    "unknown suite": ["--controller", "los", "--suite", "courses"],
+    "baseline of the other robot": ["--controller", "los", "--baseline", "lqr"],
+    "env of the other robot": ["--controller", "ilos", "--env", BATOID],
+    "same baseline": ["--controller", "los", "--baseline", "los"],
+    "zero episodes": ["--controller", "los", "--episodes", "0"],
+    "negative seed": ["--controller", "los", "--seed", "-1"],
+    "no subject": ["--suite", "paper"],
+    "two subjects": ["--controller", "los", "--model", "x.zip"],
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_INPUTS))
+def test_bad_input_exits_2_with_one_line(case, config_only_run, tmp_path, capsys):
+    argv = [a.format(config_only_run=config_only_run) for a in BAD_INPUTS[case]]
+    code, err = run_cli([*argv, "--out", str(tmp_path / "out")], capsys)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1, err
+    assert "error" in err and "Traceback" not in err
+
+
+def test_batoid_episode_metrics_fin_plot_and_reference_path(tmp_path):
+    """A real LQR episode on the square: completion metrics, the course as reference path,
+    the fin-command panel."""
+    env = gym.make(BATOID, course="square")
+    episode = rollout(env, LQRPolicy(env), seed=0)
+    m = episode_metrics(episode)
+    assert m["completed"] is True and m["time_to_finish_s"] == pytest.approx(m["duration_s"])
+    assert m["energy_j"] > 0 and m["energy_per_m_j"] > 0
+    assert episode.series["fin_amplitudes"].shape == (len(episode.series["time"]), 2)
+    reference = reference_path(env, episode.series["position"])
+    np.testing.assert_array_equal(reference, NAMED_COURSES["square"])
+    path = scenario_figure("square", {"lqr": episode}, reference, tmp_path / "square.png")
+    assert imread(path)[..., :3].std() > 0.05
+
+
+def test_winner_counts_missing_values_as_worst():
+    assert winner("convergence_time_s", ("a", 30.0, 6), ("b", 10.0, 5)) == "a"
+    assert winner("convergence_time_s", ("a", 30.0, 6), ("b", 10.0, 6)) == "b"
+    assert winner("forward_velocity_m_s", ("a", 0.2, 6), ("b", 0.1, 6)) == "a"
+    assert winner("diverged", ("a", 0.0, 6), ("b", 0.0, 6)) == "tie"
+    assert winner("duration_s", ("a", 1.0, 1), ("b", 2.0, 1)) is None
