@@ -48,6 +48,11 @@ ENV_SPECS: dict[str, EnvSpec] = {
         baseline=LQRPolicy,
         scenarios=tuple(NAMED_COURSES),
         # A named course from the env's fixed off-path start (1 m off, 45 deg).
-        scenario_kwargs=lambda name: {"course": name, "waypoints": None, "random_start": False},
+        scenario_kwargs=lambda name: {
+            "course": name,
+            "waypoints": None,
+            "random_start": False,
+            "max_episode_seconds": None,  # the course-based limit: time to finish the square
+        },
     ),
 }

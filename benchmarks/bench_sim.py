@@ -49,7 +49,6 @@ import math
 import os
 import platform
 import statistics
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -64,6 +63,7 @@ import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402, F401  (registers SnakePathFollowing-v0)
+from benchmarks.common import LoadMeter, git_revision, log, mujoco_version  # noqa: E402
 from envs.batoid.dynamics import STATE_SIZE, BatoidBody  # noqa: E402
 from envs.batoid.thrust import FinThrustMap  # noqa: E402
 from envs.snake.gait import Gait  # noqa: E402
@@ -83,42 +83,6 @@ SNAKE_ID = "SnakePathFollowing-v0"
 BATOID_ID = "BatoidWaypoint-v0"
 SWIMMER_ID = "Swimmer-v5"
 NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which the table warns
-
-
-def log(message: str) -> None:
-    print(f"[bench] {message}", file=sys.stderr, flush=True)
-
-
-def _busy_cpu_seconds() -> float | None:
-    """CPU-seconds spent busy by the whole machine since boot (Linux /proc/stat), else None."""
-    try:
-        with open("/proc/stat") as f:
-            fields = f.readline().split()[1:]
-        ticks = [int(x) for x in fields]
-    except (OSError, ValueError):
-        return None
-    idle = ticks[3] + (ticks[4] if len(ticks) > 4 else 0)  # idle + iowait
-    guest = sum(ticks[8:10])  # already counted in user / nice
-    return (sum(ticks) - idle - guest) / os.sysconf("SC_CLK_TCK")
-
-
-class LoadMeter:
-    """Average number of CPUs kept busy by OTHER processes while a timed window ran."""
-
-    def __enter__(self) -> LoadMeter:
-        self.machine0 = _busy_cpu_seconds()
-        self.own0 = sum(os.times()[:4])
-        self.wall0 = time.perf_counter()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        wall = time.perf_counter() - self.wall0
-        machine1 = _busy_cpu_seconds()
-        own = sum(os.times()[:4]) - self.own0
-        if self.machine0 is None or machine1 is None or wall <= 0:
-            self.other_cpus = None
-        else:  # clock-tick resolution: +-0.01 s per CPU
-            self.other_cpus = max(0.0, (machine1 - self.machine0 - own) / wall)
 
 
 # ---- benchmarks: each is set up (and warmed up) once, then timed repeatedly -------------------
@@ -253,27 +217,6 @@ class EnvBench:
 
 
 # ---- driver ----------------------------------------------------------------------------------
-def git_revision() -> str | None:
-    try:
-        rev = subprocess.run(
-            ["git", "-C", str(REPO_ROOT), "rev-parse", "--short", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(REPO_ROOT), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return rev + ("-dirty" if dirty else "")
-
-
 def measure(budget: float, repeats: int) -> dict:
     t_start = time.perf_counter()
     load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
@@ -401,7 +344,7 @@ def measure(budget: float, repeats: int) -> dict:
                 "numpy": np.__version__,
                 "numba": numba.__version__,
                 "gymnasium": gym.__version__,
-                "mujoco": _mujoco_version(),
+                "mujoco": mujoco_version(),
                 "platform": platform.platform(),
                 "git": git_revision(),
                 "total_run_s": round(time.perf_counter() - t_start, 1),
@@ -415,15 +358,6 @@ def _threading_layer() -> str | None:
     try:
         return numba.threading_layer()
     except ValueError:  # no parallel kernel ran
-        return None
-
-
-def _mujoco_version() -> str | None:
-    try:
-        import mujoco
-
-        return mujoco.__version__
-    except ImportError:
         return None
 
 

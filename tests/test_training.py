@@ -13,6 +13,8 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 import train
 from agents.callbacks import latest_checkpoint
+from agents.config import load_config
+from agents.registry import ENV_SPECS
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
@@ -36,8 +38,9 @@ TINY = [
 
 
 def tiny_overrides(config: Path) -> list[str]:
-    first_scenario = "lateral-parallel-0.89" if "Snake" in config.read_text() else None
-    extra = [f"train.eval_scenarios=[{first_scenario}]"] if first_scenario else []
+    """TINY, and evaluation on the env's first named scenario only."""
+    first_scenario = ENV_SPECS[load_config(config).env.id].scenarios[0]
+    extra = [f"train.eval_scenarios=[{first_scenario}]"]
     return [arg for item in TINY + extra for arg in ("--set", item)]
 
 
