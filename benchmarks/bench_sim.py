@@ -47,7 +47,6 @@ import datetime
 import json
 import math
 import os
-import platform
 import statistics
 import sys
 import time
@@ -63,7 +62,7 @@ import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402, F401  (registers SnakePathFollowing-v0)
-from benchmarks.common import LoadMeter, git_revision, log, mujoco_version  # noqa: E402
+from benchmarks.common import LoadMeter, log, machine_meta, print_footer  # noqa: E402
 from envs.batoid.dynamics import STATE_SIZE, BatoidBody  # noqa: E402
 from envs.batoid.thrust import FinThrustMap  # noqa: E402
 from envs.snake.gait import Gait  # noqa: E402
@@ -82,7 +81,6 @@ BATOID_DT = 0.025  # [s] RK4 step (the env's default)
 SNAKE_ID = "SnakePathFollowing-v0"
 BATOID_ID = "BatoidWaypoint-v0"
 SWIMMER_ID = "Swimmer-v5"
-NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which the table warns
 
 
 # ---- benchmarks: each is set up (and warmed up) once, then timed repeatedly -------------------
@@ -327,26 +325,8 @@ def measure(budget: float, repeats: int) -> dict:
                 "swimmer_dt_s": swimmer.dt,
                 "batoid_integration_step_s": BATOID_DT,
                 "batoid_env_control_period_s": batoid.dt,
-                "numba_threads": numba.get_num_threads(),
                 "numba_threading_layer": _threading_layer(),
-                "cpu_count": os.cpu_count(),
-                "load_average_before": list(load_before) if load_before else None,
-                "max_other_cpu_load": max(
-                    (
-                        s["other_cpus"]
-                        for runs in samples.values()
-                        for s in runs
-                        if s["other_cpus"] is not None
-                    ),
-                    default=None,
-                ),
-                "python": platform.python_version(),
-                "numpy": np.__version__,
-                "numba": numba.__version__,
-                "gymnasium": gym.__version__,
-                "mujoco": mujoco_version(),
-                "platform": platform.platform(),
-                "git": git_revision(),
+                **machine_meta([x for runs in samples.values() for x in runs], load_before),
                 "total_run_s": round(time.perf_counter() - t_start, 1),
             },
         }
@@ -440,13 +420,7 @@ def print_table(r: dict) -> None:
     print("targets (informational)")
     for label, value, ok in checks:
         print(f"  {'PASS' if ok else 'FAIL'}  {label:<52} {value}")
-    busy = m["max_other_cpu_load"]
-    if busy is not None and busy > NOISY_OTHER_CPUS:
-        print(
-            f"note: other processes kept up to {busy:.2f} of {m['cpu_count']} CPUs busy during "
-            "some timed windows; the parallel (B >= 16) figures suffer most (see 'median')"
-        )
-    print(f"total run {m['total_run_s']} s")
+    print_footer(m, "the parallel (B >= 16) figures suffer most (see 'median')")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -49,7 +49,6 @@ import argparse
 import datetime
 import json
 import os
-import platform
 import statistics
 import sys
 import time
@@ -62,7 +61,6 @@ if str(REPO_ROOT) not in sys.path:  # run from a checkout without installing it
     sys.path.insert(0, str(REPO_ROOT))
 
 import gymnasium as gym  # noqa: E402
-import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import stable_baselines3  # noqa: E402
 import torch  # noqa: E402
@@ -72,7 +70,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize  
 
 import envs  # noqa: E402, F401  (registers our env ids)
 from agents.registry import ENV_SPECS  # noqa: E402
-from benchmarks.common import LoadMeter, git_revision, log, mujoco_version  # noqa: E402
+from benchmarks.common import LoadMeter, log, machine_meta, print_footer  # noqa: E402
 
 SNAKE_ID = "SnakePathFollowing-v0"
 SWIMMER_ID = "Swimmer-v5"
@@ -92,7 +90,6 @@ SETTINGS = {
     "seed": 0,
 }
 TARGET_RATIO = 0.70
-NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which the table warns
 
 
 # ---- timers ----------------------------------------------------------------------------------
@@ -384,26 +381,9 @@ def measure(rollouts: int, repeats: int, max_seconds: float) -> dict:
             "repeats": done_repeats,
             "max_seconds": max_seconds,
             "torch_thread_options": thread_options,
-            "numba_threads": numba.get_num_threads(),
-            "cpu_count": os.cpu_count(),
-            "load_average_before": list(load_before) if load_before else None,
-            "max_other_cpu_load": max(
-                (
-                    s["other_cpus"]
-                    for runs in samples.values()
-                    for s in runs
-                    if s["other_cpus"] is not None
-                ),
-                default=None,
-            ),
-            "python": platform.python_version(),
+            **machine_meta([x for runs in samples.values() for x in runs], load_before),
             "torch": torch.__version__,
             "stable_baselines3": stable_baselines3.__version__,
-            "gymnasium": gym.__version__,
-            "mujoco": mujoco_version(),
-            "numba": numba.__version__,
-            "platform": platform.platform(),
-            "git": git_revision(),
             "total_run_s": round(time.perf_counter() - t_start, 1),
         },
     }
@@ -471,13 +451,7 @@ def print_table(r: dict) -> None:
         print(f"  {'PASS' if ok else 'FAIL'}  {label:<52} {100 * ratio:.0f} %")
     for key, note in r["notes"].items():
         print(f"note ({key}): {note}")
-    busy = m["max_other_cpu_load"]
-    if busy is not None and busy > NOISY_OTHER_CPUS:
-        print(
-            f"note: other processes kept up to {busy:.2f} of {m['cpu_count']} CPUs busy during "
-            "some timed runs: absolute figures are noisy, the same-run ratios less so"
-        )
-    print(f"total run {m['total_run_s']} s")
+    print_footer(m, "absolute figures are noisy, the same-run ratios less so")
 
 
 def main(argv: list[str] | None = None) -> int:

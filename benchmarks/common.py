@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import platform
 import subprocess
 import sys
 import time
@@ -77,3 +78,43 @@ def mujoco_version() -> str | None:
         return mujoco.__version__
     except ImportError:
         return None
+
+
+def machine_meta(samples: list[dict], load_before: tuple | None) -> dict:
+    """Provenance shared by the benchmark results: machine, load, versions, commit.
+
+    ``samples``: every timed window's record (with ``other_cpus``); ``load_before``: the load
+    average when the run started.
+    """
+    import gymnasium
+    import numba
+    import numpy
+
+    loads = [s["other_cpus"] for s in samples if s["other_cpus"] is not None]
+    return {
+        "numba_threads": numba.get_num_threads(),
+        "cpu_count": os.cpu_count(),
+        "load_average_before": list(load_before) if load_before else None,
+        "max_other_cpu_load": max(loads, default=None),
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "numba": numba.__version__,
+        "gymnasium": gymnasium.__version__,
+        "mujoco": mujoco_version(),
+        "platform": platform.platform(),
+        "git": git_revision(),
+    }
+
+
+NOISY_OTHER_CPUS = 0.25  # other processes' mean CPU load above which a table warns
+
+
+def print_footer(meta: dict, consequence: str) -> None:
+    """The table's last lines: a warning when other processes were busy, the run time."""
+    busy = meta["max_other_cpu_load"]
+    if busy is not None and busy > NOISY_OTHER_CPUS:
+        print(
+            f"note: other processes kept up to {busy:.2f} of {meta['cpu_count']} CPUs busy "
+            f"during some timed windows; {consequence}"
+        )
+    print(f"total run {meta['total_run_s']} s")

@@ -211,3 +211,9 @@ def test_rgb_array_render_shows_a_frame():
 def test_bad_arguments_fail_clearly(kwargs, error, match):
     with pytest.raises(error, match=match):
         BatoidWaypointEnv(**kwargs)
+
+
+@pytest.mark.parametrize("num_envs", [0, -2, 1.5, True])
+def test_vector_env_needs_a_positive_robot_count(num_envs):
+    with pytest.raises(ValueError, match="num_envs"):
+        BatoidWaypointVecEnv(num_envs)

@@ -126,8 +126,6 @@ class BatoidWaypointTask:
     def __init__(
         self, config: BatoidTaskConfig, num_envs: int = 1, render_mode: str | None = None
     ) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
         self.config = config
         self.num_envs = num_envs
         self.render_mode = render_mode

@@ -44,6 +44,11 @@ class BatchedTask(Protocol):
     def close(self) -> None: ...
 
 
+def check_render_mode(render_mode: str | None) -> None:
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
+
+
 class BatchedTaskEnv(gym.Env):
     """A ``gymnasium.Env`` that runs a batched task with one robot.
 
@@ -56,6 +61,7 @@ class BatchedTaskEnv(gym.Env):
     task_cls: type
 
     def __init__(self, render_mode: str | None = None, **kwargs) -> None:
+        check_render_mode(render_mode)
         self.config = config_from_kwargs(self.config_cls, type(self).__name__, kwargs)
         task = self.task_cls(self.config, 1, render_mode)
         self.task = task
@@ -100,6 +106,9 @@ class BatchedTaskVecEnv(VecEnv):
     task_cls: type
 
     def __init__(self, num_envs: int, render_mode: str | None = None, **kwargs) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1 (got {num_envs!r})")
+        check_render_mode(render_mode)
         self.config = config_from_kwargs(self.config_cls, type(self).__name__, kwargs)
         task = self.task_cls(self.config, num_envs, render_mode)
         self.task = task
