@@ -45,11 +45,11 @@ PAPER_CONTROLLERS: dict[str, tuple[str, Callable[[Any], Policy], str]] = {
 
 
 def require_env(env_id: str) -> None:
-    """Fail with one line if ``env_id`` is not registered (with gymnasium and ENV_SPECS)."""
+    """Fail with one line if ``env_id`` is not one of ours (registered and in ENV_SPECS)."""
     import envs  # noqa: F401  (registers the env ids)
 
     if env_id not in gym.envs.registry or env_id not in ENV_SPECS:
-        raise EvaluationError(f"{env_id} is not available yet")
+        raise EvaluationError(f"unknown env id {env_id!r}; choose one of {sorted(ENV_SPECS)}")
 
 
 def paper_controller(name: str, env_id: str | None = None) -> Controller:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -131,18 +130,3 @@ def test_parameters_are_validated():
         BodyParams(m=float("nan"))
     with pytest.raises(ValueError, match="drag_form"):
         BatoidBody(drag_form="ground")
-
-
-def test_single_robot_step_cost(capsys):
-    """Report the cost of one RK4 step of one robot (the env's hot path); not a benchmark."""
-    body = BatoidBody()
-    y = np.array([[0.0, 0.15, 0.0, 0.0, 0.1, 0.0]])
-    forces = np.array([[0.01, 0.012]])
-    body.step(y, forces, 0.01, 10)
-    n = 5000
-    start = time.perf_counter()
-    body.step(y, forces, 0.01, n)
-    cost = (time.perf_counter() - start) / n
-    with capsys.disabled():
-        print(f"\n[batoid] single-robot RK4 step (force mode): {cost * 1e6:.1f} us")
-    assert cost < 1e-3

@@ -230,12 +230,17 @@ BAD_INPUTS = {
     "negative seed": ["--controller", "los", "--seed", "-1"],
     "no subject": ["--suite", "paper"],
     "two subjects": ["--controller", "los", "--model", "x.zip"],
+    "unknown env of a model": ["--model", "{model_zip}", "--env", "Pond-v9"],
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_INPUTS))
 def test_bad_input_exits_2_with_one_line(case, config_only_run, tmp_path, capsys):
-    argv = [a.format(config_only_run=config_only_run) for a in BAD_INPUTS[case]]
+    model_zip = tmp_path / "loose-model.zip"  # outside any run folder
+    model_zip.write_bytes(b"")
+    argv = [
+        a.format(config_only_run=config_only_run, model_zip=model_zip) for a in BAD_INPUTS[case]
+    ]
     code, err = run_cli([*argv, "--out", str(tmp_path / "out")], capsys)
     assert code == 2
     assert len(err.strip().splitlines()) == 1, err
