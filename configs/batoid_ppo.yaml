@@ -31,7 +31,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 1000000          # ~70 simulated hours
+  total_timesteps: 1000000          # ~70 simulated hours; ~2.5 min on 2 cores (~7,600 steps/s)
   checkpoint_interval: 100000
   eval_interval: 50000
   eval_scenarios: null              # line, square, zigzag from 1 m off, 45 deg (LQR beside)
