@@ -31,7 +31,7 @@ algo:
     gradient_steps: 4               # = n_envs: one update per collected sample
     ent_coef: auto
 train:
-  total_timesteps: 300000           # ~40 min on 2 cores (SAC: ~140 steps/s, 4 updates per step)
+  total_timesteps: 300000           # ~45 min on 2 cores (SAC: ~110 steps/s, 4 updates per step)
   checkpoint_interval: 50000
   eval_interval: 25000
   eval_scenarios: null
