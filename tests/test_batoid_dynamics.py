@@ -130,3 +130,21 @@ def test_parameters_are_validated():
         BodyParams(m=float("nan"))
     with pytest.raises(ValueError, match="drag_form"):
         BatoidBody(drag_form="ground")
+
+
+@pytest.mark.parametrize("drag_form", ["thesis", "body"])
+def test_compiled_fin_law_step_matches_the_thrust_map_path(drag_form):
+    """The env's compiled ``step_fin_law`` integrates the same thing as ``step`` driven by
+    ``FinThrustMap.force_law`` (the path the thrust-map facts are tested on)."""
+    from envs.batoid.thrust import FinThrustMap
+
+    rng = np.random.default_rng(3)
+    state = random_states(rng, 8)
+    amplitude = np.radians(rng.uniform(0.0, 30.0, (8, 2)))
+    frequency = rng.uniform(0.8, 2.0, (8, 2))
+    thrust_map = FinThrustMap()
+    body = BatoidBody(drag_form=drag_form)
+    expected = body.step(state, thrust_map.force_law(amplitude, frequency), 0.025, 40)
+    compiled = state.copy()
+    body.step_fin_law(compiled, *thrust_map.law_coefficients(amplitude, frequency), 0.025, 40)
+    np.testing.assert_allclose(compiled, expected, rtol=0, atol=1e-12)

@@ -64,10 +64,6 @@ class Segment:
         v = np.asarray(vectors, dtype=float)
         return np.stack([v @ self.tangent, v @ self.normal], axis=-1)
 
-    def vector_from_frame(self, vectors: np.ndarray) -> np.ndarray:
-        v = np.asarray(vectors, dtype=float)
-        return v[..., :1] * self.tangent + v[..., 1:] * self.normal
-
     def heading_error(self, heading: np.ndarray | float) -> np.ndarray | float:
         """Heading relative to the path direction, wrapped to [-pi, pi)."""
         return wrap_angle(np.asarray(heading) - self.angle)
