@@ -51,6 +51,7 @@ from envs.batoid.dynamics import DPSI, DX, DY, PSI, Y, nominal_fin_force, straig
 from envs.batoid.params import BodyParams
 from envs.batoid.task import CROSS_TRACK_SCALE, VELOCITY_SCALE, YAW_RATE_SCALE
 from envs.batoid.thrust import FinThrustMap, GaitBounds
+from envs.common.validation import require_numbers
 
 # Rows of the regulated state z: the body state without the along-track position.
 REGULATED = (DX, Y, DY, PSI, DPSI)
@@ -69,15 +70,8 @@ class LQRConfig:
     drag_form: str = "thesis"  # linearization (the body form's is not controllable)
 
     def __post_init__(self) -> None:
-        for name in (
-            "design_speed",
-            "force_deviation",
-            "max_force",
-            "max_heading_command",
-        ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"LQRConfig.{name} must be finite and > 0 (got {value!r})")
+        positive = ("design_speed", "force_deviation", "max_force", "max_heading_command")
+        require_numbers(self, positive, 0.0, strict=True, prefix="LQRConfig.")
         dev = self.state_deviation
         if len(dev) != len(REGULATED) or not all(math.isfinite(d) and d > 0 for d in dev):
             raise ValueError(

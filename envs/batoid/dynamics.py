@@ -114,7 +114,8 @@ def _derivative_kernel(y, forces, P, drag_form, out):
 @njit(cache=True)
 def _fin_law_derivative(y, stall, inv_slip, P, drag_form, out):
     """As above with the fin thrust stall (1 - u+ / U)+^2 of the current surge speed u
-    (:mod:`envs.batoid.thrust`; U = inf, i.e. inv_slip = 0, holds a force constant)."""
+    (:func:`envs.batoid.thrust.slip_thrust`, compiled here; U = inf, i.e. inv_slip = 0, holds
+    a force constant)."""
     u = y[DX] * math.cos(y[PSI]) + y[DY] * math.sin(y[PSI])
     slip_l = min(max(u, 0.0) * inv_slip[0], 1.0)
     slip_r = min(max(u, 0.0) * inv_slip[1], 1.0)

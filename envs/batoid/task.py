@@ -20,7 +20,7 @@ from envs.batoid.actuator import GaitErrors, InputPowerTable
 from envs.batoid.courses import COURSE_NAMES, course_length, course_waypoints
 from envs.batoid.dynamics import DPSI, DX, DY, PSI, STATE_SIZE, BatoidBody, body_velocity
 from envs.batoid.params import BodyParams
-from envs.batoid.thrust import FinThrustMap, GaitBounds
+from envs.batoid.thrust import FinThrustMap, GaitBounds, slip_thrust
 from envs.common.episodes import EpisodeStats, step_infos
 from envs.common.path import CourseBatch, wrap_angle
 from envs.common.validation import require_numbers
@@ -309,8 +309,7 @@ class BatoidWaypointTask:
         position = self.state[:, [0, 2]]
         completed = self.courses.update(position) & ~diverged
         m = self._measure()
-        surge = np.maximum(m["surge"], 0.0)[:, None]
-        self.fin_forces = stall * np.square(1.0 - np.minimum(surge * inv_slip, 1.0))
+        self.fin_forces = slip_thrust(stall, inv_slip, m["surge"][:, None])
         progress = self.stats.record(m["progress"], m["cross"])
         terms = {
             "progress": cfg.progress_weight * progress,

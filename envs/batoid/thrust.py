@@ -207,7 +207,7 @@ class FinThrustMap:
     ) -> np.ndarray:
         """F_fin(A, f, u) per fin [N]; reverse surge (u < 0) gives the stall thrust."""
         stall = self.stall_force(amplitude, frequency)
-        return _slip_thrust(stall, _inverse(self.slip_speed(amplitude, frequency)), surge)
+        return slip_thrust(stall, _inverse(self.slip_speed(amplitude, frequency)), surge)
 
     def force_law(
         self, amplitude: np.ndarray, frequency: np.ndarray
@@ -220,7 +220,7 @@ class FinThrustMap:
         stall, inv_slip = self.law_coefficients(amplitude, frequency)
 
         def forces(state: np.ndarray) -> np.ndarray:
-            return _slip_thrust(stall, inv_slip, surge_speed(state)[:, None])
+            return slip_thrust(stall, inv_slip, surge_speed(state)[:, None])
 
         return forces
 
@@ -316,7 +316,7 @@ def _inverse(slip: np.ndarray) -> np.ndarray:
     return np.divide(1.0, slip, out=np.zeros_like(slip), where=slip > 0)
 
 
-def _slip_thrust(stall: np.ndarray, inv_slip: np.ndarray, surge: np.ndarray | float) -> np.ndarray:
+def slip_thrust(stall: np.ndarray, inv_slip: np.ndarray, surge: np.ndarray | float) -> np.ndarray:
     """stall * (1 - u+ / U)+^2 with 1 / U given (the form of the module docstring)."""
     s = np.minimum(np.maximum(surge, 0.0) * inv_slip, 1.0)
     return stall * np.square(1.0 - s)
