@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from agents.registry import ENV_SPECS
 from envs.snake.scenarios import PAPER_SCENARIOS
 from evaluation import EvaluationError
 
@@ -51,6 +52,9 @@ _CURRENTS = {  # world-frame current [m/s]; the path is the x axis, its left is 
     "oblique-0.06-opposing": (-0.03, -0.05),
 }
 
+# The training registry's scenario arguments select the named scenarios (one definition).
+SNAKE_SPEC = ENV_SPECS["SnakePathFollowing-v0"]
+BATOID_SPEC = ENV_SPECS["BatoidWaypoint-v0"]
 _BATOID_FIXED = {
     "waypoints": None,
     "start_cross_track": 1.0,
@@ -65,7 +69,12 @@ SUITES: dict[str, dict[str, tuple[Scenario, ...]]] = {
             [
                 (
                     s.name,
-                    {**_SNAKE_FIXED, "scenario": s.name, "gait": s.gait, "current": (0.0, 0.0)},
+                    {
+                        **_SNAKE_FIXED,
+                        **SNAKE_SPEC.scenario_kwargs(s.name),
+                        "gait": s.gait,
+                        "current": (0.0, 0.0),
+                    },
                 )
                 for s in PAPER_SCENARIOS.values()
             ]
@@ -107,8 +116,8 @@ SUITES: dict[str, dict[str, tuple[Scenario, ...]]] = {
     "BatoidWaypoint-v0": {
         "courses": _numbered(
             [
-                (c, {**_BATOID_FIXED, "course": c, "random_start": False})
-                for c in ("line", "square", "zigzag")
+                (c, {**_BATOID_FIXED, **BATOID_SPEC.scenario_kwargs(c)})
+                for c in BATOID_SPEC.scenarios
             ]
         ),
         "randomized": _numbered(
