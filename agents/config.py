@@ -122,6 +122,13 @@ class PPOConfig(_Strict):
     ent_coef: float = Field(0.0, ge=0)
     vf_coef: float = Field(0.5, ge=0)
     max_grad_norm: float = Field(0.5, gt=0)
+    log_std_init: float = Field(
+        0.0,
+        ge=-5,
+        le=2,
+        description="initial log standard deviation of the Gaussian policy (SB3's policy "
+        "argument; 0 = std 1 in normalized action units, -1 = 0.37)",
+    )
 
 
 class SACConfig(_Strict):

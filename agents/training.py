@@ -107,12 +107,15 @@ def make_vec_env(config: Config, seed: int) -> VecEnv:
 def build_model(config: Config, venv: VecEnv):
     algo = ALGORITHMS[config.algo.name]
     hyper = config.algo.hyperparameters
+    policy_kwargs = {"net_arch": list(config.algo.net_arch)}
     if config.algo.name == "sac":
         hyper["train_freq"] = (hyper["train_freq"], "step")
+    else:  # a policy argument, not one of PPO's
+        policy_kwargs["log_std_init"] = hyper.pop("log_std_init")
     return algo(
         "MlpPolicy",
         venv,
-        policy_kwargs={"net_arch": list(config.algo.net_arch)},
+        policy_kwargs=policy_kwargs,
         seed=config.experiment.seed,
         device=config.train.device,
         verbose=0,

@@ -171,6 +171,27 @@ def test_bad_arguments_fail_clearly(kwargs, error, match):
         SnakePathFollowingEnv(**kwargs)
 
 
+def test_out_of_band_term_prices_the_time_outside_the_convergence_band():
+    """``out_of_band_weight`` adds -w * dt while |p_y| > convergence_band; 0 by default."""
+    for weight in (0.0, 2.0):
+        env = gym.make(
+            "SnakePathFollowing-v0",
+            scenario="lateral-toward-1.9",
+            convergence_band=1.85,
+            out_of_band_weight=weight,
+        )
+        env.reset(seed=0)
+        terms, cross = [], []
+        for _ in range(40):  # swims toward the path: from 1.9 m into the 1.85 m band
+            info = env.step(np.zeros(1))[4]
+            terms.append(info["reward_terms"]["out_of_band"])
+            cross.append(abs(info["cross_track_error"]))
+        env.close()
+        outside = np.array(cross) > 1.85
+        assert outside.any() and not outside.all()
+        np.testing.assert_allclose(terms, np.where(outside, -weight * 0.1, 0.0))
+
+
 def test_action_rate_term_prices_the_change_of_action():
     """``action_rate_weight`` adds -w * dt * sum((a_t - a_{t-1})^2); it is 0 by default."""
     steps = [np.array([0.5, 0.0]), np.array([-0.5, 0.2]), np.array([-0.5, 0.2])]

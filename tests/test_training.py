@@ -6,6 +6,7 @@ Signals and kills: tests/test_training_signals.py."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -397,3 +398,18 @@ def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path):
     point_latest(first)
     point_latest(second)
     assert resolve_run_dir(tmp_path / "x" / "latest") == second
+
+
+def test_ppo_log_std_init_sets_the_initial_policy_std():
+    """``algo.ppo.log_std_init`` reaches SB3's policy: the initial action std is exp(it)."""
+    from agents.config import Config
+    from agents.training import build_model, make_vec_env
+
+    raw = load_config(ROOT / "configs" / "smoke.yaml").model_dump()
+    raw["algo"]["ppo"]["log_std_init"] = -1.0
+    config = Config.model_validate(raw)
+    venv = make_vec_env(config, seed=0)
+    model = build_model(config, venv)
+    std = torch.exp(model.policy.log_std).detach().numpy()
+    venv.close()
+    assert std == pytest.approx([math.exp(-1.0)] * len(std))

@@ -58,6 +58,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``heading`` | -(1 - cos heading error) * control_period [s] | ``heading_weight`` (0.1) |
     | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J] | ``energy_weight`` (0.02) |
     | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action [s] | ``action_rate_weight`` (0) |
+    | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
 
     ## Starting state

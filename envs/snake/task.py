@@ -96,6 +96,7 @@ class SnakeTaskConfig:
     heading_weight: float = 0.1
     energy_weight: float = 0.02
     action_rate_weight: float = 0.0  # per (change of the normalized action)^2 per second
+    out_of_band_weight: float = 0.0  # per second outside the convergence band
     divergence_penalty: float = 10.0
 
     def __post_init__(self) -> None:
@@ -153,6 +154,7 @@ class SnakeTaskConfig:
             "heading_weight",
             "energy_weight",
             "action_rate_weight",
+            "out_of_band_weight",
             "divergence_penalty",
             "random_current_max",
         )
@@ -468,6 +470,8 @@ class SnakePathTask(PathTask):
             "energy": -cfg.energy_weight * step_energy,
             "action_rate": (-cfg.action_rate_weight * dt)
             * np.add.reduce(self.action_change * self.action_change, axis=1),
+            "out_of_band": (-cfg.out_of_band_weight * dt)
+            * (np.abs(m["cross"]) > cfg.convergence_band),
         }
 
     def observe(self, m: dict[str, np.ndarray]) -> np.ndarray:
