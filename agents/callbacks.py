@@ -18,6 +18,7 @@ from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
 from agents.checkpoints import checkpoint_folder, write_model_folder
 from agents.policy import AgentPolicy, Policy
+from agents.residual import Residual
 from agents.rollout import rollout
 from agents.stopping import StopRequest
 from envs.common.metrics import scalar_means
@@ -64,6 +65,7 @@ class EvaluationCallback(BaseCallback):
         baseline: Callable[[object], Policy],
         seed: int,
         stop: StopRequest,
+        residual: Residual | None = None,
     ) -> None:
         super().__init__()
         self.make_env = make_env
@@ -72,6 +74,7 @@ class EvaluationCallback(BaseCallback):
         self.baseline = baseline
         self.seed = seed
         self.stop = stop
+        self.residual = residual  # the agent's corrections apply to this base controller
         self.baseline_metrics: dict[str, float] | None = None
         self.latest: dict[str, dict[str, float]] = {}
         self.latest_steps: int | None = None
@@ -91,10 +94,14 @@ class EvaluationCallback(BaseCallback):
             env.close()
         return {"mean_return": float(np.mean(returns)), **scalar_means(metrics)}
 
+    def _agent_policy(self, normalizer, env) -> Policy:
+        agent = AgentPolicy(self.model, normalizer)
+        return agent if self.residual is None else self.residual.policy(agent, env)
+
     def _on_step(self) -> bool:
         """One evaluation; False (stop training) if a stop request cut it short."""
         normalizer = self.model.get_vec_normalize_env()
-        agent = self._run(lambda env: AgentPolicy(self.model, normalizer))
+        agent = self._run(lambda env: self._agent_policy(normalizer, env))
         if agent is None:
             return False
         if self.baseline_metrics is None:

@@ -20,6 +20,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from agents.registry import ENV_SPECS
+from agents.residual import Residual
 
 
 class ConfigError(Exception):
@@ -69,6 +70,14 @@ class EnvConfig(_Strict):
         "native", description="native: one batched simulator for all robots"
     )
     normalize: NormalizeConfig = Field(default_factory=NormalizeConfig)
+    residual: str | None = Field(
+        None,
+        description="a paper controller of the env's robot (e.g. los): the agent's action is "
+        "a correction added to that controller's (agents/residual.py); None: the agent acts alone",
+    )
+    residual_scale: float = Field(
+        0.5, gt=0, le=2, description="the agent's correction is residual_scale * its output"
+    )
 
     @field_validator("id")
     @classmethod
@@ -97,7 +106,27 @@ class EnvConfig(_Strict):
         except TypeError as exc:  # raised by __post_init__ (pydantic wraps only ValueError)
             loc, msg = _leading_field(str(exc), names)
             raise ValueError(f"kwargs{'.' + loc if loc else ''}: {msg}") from None
+        self.residual_base()  # residual errors
         return self
+
+    def residual_base(self) -> Residual | None:
+        """The base controller of a residual policy (None: the agent acts alone)."""
+        if self.residual is None:
+            return None
+        robot = ENV_SPECS[self.id].robot
+        baselines = {b.name: b for b in robot.baselines}
+        if self.residual not in baselines:
+            raise ValueError(
+                f"residual: {self.residual!r} is not a controller of {self.id}; "
+                f"choose one of {sorted(baselines)}"
+            )
+        base = baselines[self.residual]
+        if base.stateful:
+            raise ValueError(
+                f"residual: {self.residual!r} keeps state between steps and cannot be the base "
+                "of a batch of residual policies; choose a stateless controller"
+            )
+        return Residual(base.name, base.make_policy, self.residual_scale)
 
 
 def _leading_field(message: str, names: set[str]) -> tuple[str, str]:
@@ -128,6 +157,14 @@ class PPOConfig(_Strict):
         le=2,
         description="initial log standard deviation of the Gaussian policy (SB3's policy "
         "argument; 0 = std 1 in normalized action units, -1 = 0.37)",
+    )
+    use_sde: bool = Field(
+        False,
+        description="generalized state-dependent exploration: the noise is a function of the "
+        "state, redrawn every sde_sample_freq steps, so exploratory actions change smoothly",
+    )
+    sde_sample_freq: int = Field(
+        -1, ge=-1, description="steps between gSDE noise draws (-1: once per rollout)"
     )
 
 

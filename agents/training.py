@@ -91,6 +91,9 @@ def make_vec_env(config: Config, seed: int) -> VecEnv:
         venv = SubprocVecEnv([factory] * env_cfg.n_envs)
     venv.seed(seed)
     venv = VecMonitor(venv)
+    residual = env_cfg.residual_base()
+    if residual is not None:  # below VecNormalize: the base controller reads raw observations
+        venv = residual.wrap(venv, env_cfg.id, env_cfg.kwargs)
     norm = env_cfg.normalize
     if norm.observation or norm.reward:
         venv = VecNormalize(
@@ -281,7 +284,13 @@ def _train(
 
     task_metrics = TaskMetricsCallback()
     evaluation = EvaluationCallback(
-        make_eval_env, scenarios, config.train.eval_episodes, spec.baseline, seed + 10_000, stop
+        make_eval_env,
+        scenarios,
+        config.train.eval_episodes,
+        spec.baseline,
+        seed + 10_000,
+        stop,
+        config.env.residual_base(),
     )
     periodic_evaluation = EveryNTimesteps(config.train.eval_interval, evaluation)
     periodic_evaluation.last_time_trigger = model.num_timesteps  # counts from a resume too

@@ -19,6 +19,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from agents.checkpoints import MODEL_FILE, run_model_folder
 from agents.config import Config, ConfigError, load_config
 from agents.policy import AgentPolicy
+from agents.residual import Residual
 from agents.run_folder import RunFolderError, resolve_run_dir
 from agents.training import ALGORITHMS
 from evaluation import EvaluationError
@@ -68,7 +69,12 @@ def _normalizer(path: Path, env_id: str, env_kwargs: dict[str, Any]) -> VecNorma
 
 
 def _learned(
-    model_path: Path, env_id: str, env_kwargs: dict[str, Any], algo: str | None, label: str
+    model_path: Path,
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    algo: str | None,
+    label: str,
+    residual: Residual | None = None,
 ) -> LearnedPolicy:
     require_env(env_id)
     algo, model = _load_sb3(model_path, algo)
@@ -82,12 +88,18 @@ def _learned(
             )
     env.close()
     normalizer = _normalizer(model_path.parent / "vecnormalize.pkl", env_id, env_kwargs)
+
+    def make_policy(env):
+        agent = AgentPolicy(model, normalizer)
+        return agent if residual is None else residual.policy(agent, env)
+
     controller = Controller(
         POLICY_NAME,
         env_id,
-        lambda _env: AgentPolicy(model, normalizer),
+        make_policy,
         f"{algo.upper()} model {model_path}"
-        + (" with observation normalization" if normalizer else ""),
+        + (" with observation normalization" if normalizer else "")
+        + (f", correcting {residual.controller} (x{residual.scale:g})" if residual else ""),
     )
     return LearnedPolicy(controller, dict(env_kwargs), label)
 
@@ -106,7 +118,12 @@ def load_run(run_dir: Path) -> LearnedPolicy:
         raise EvaluationError(f"{run_dir}: no model (no complete final/ nor checkpoint)")
     model_path = folder / MODEL_FILE
     return _learned(
-        model_path, config.env.id, config.env.kwargs, config.algo.name, config.experiment.name
+        model_path,
+        config.env.id,
+        config.env.kwargs,
+        config.algo.name,
+        config.experiment.name,
+        config.env.residual_base(),
     )
 
 
@@ -150,5 +167,10 @@ def load_model(model_path: Path, env_id: str | None = None) -> LearnedPolicy:
     if env_id is not None and env_id != config.env.id:
         raise EvaluationError(f"{model_path}: its run was trained on {config.env.id}, not {env_id}")
     return _learned(
-        model_path, config.env.id, config.env.kwargs, config.algo.name, config.experiment.name
+        model_path,
+        config.env.id,
+        config.env.kwargs,
+        config.algo.name,
+        config.experiment.name,
+        config.env.residual_base(),
     )

@@ -37,6 +37,9 @@ class Baseline:
     name: str
     make_policy: PolicyFactory
     description: str
+    # True if the controller carries state from step to step (an integrator): it cannot then
+    # be the base of a batch of residual policies (agents/residual.py).
+    stateful: bool = False
 
 
 @dataclass(frozen=True)

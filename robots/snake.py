@@ -111,6 +111,7 @@ ROBOT = Robot(
             "ilos",
             lambda env: LOSPolicy(env, integral=True),
             "integral LOS (baselines/los.py)",
+            stateful=True,
         ),
     ),
     training_scenarios=tuple(PAPER_SCENARIOS),

@@ -1,0 +1,98 @@
+"""Residual policies (agents/residual.py): the agent's output corrects a paper controller's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import train
+from agents.config import Config, load_config
+from agents.residual import ResidualPolicy, residual_action
+from agents.training import make_vec_env
+from baselines.los import LOSPolicy
+from evaluation.learned import load_run
+
+ROOT = Path(__file__).resolve().parents[1]
+SMOKE = ROOT / "configs" / "smoke.yaml"
+
+
+class Constant:
+    """A policy that always sends ``value`` (the agent's side of a residual policy)."""
+
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, observation):
+        obs = np.atleast_2d(observation)
+        action = np.full((len(obs), 1), self.value)
+        return action[0] if np.ndim(observation) == 1 else action
+
+
+def _config(**env) -> Config:
+    raw = load_config(SMOKE).model_dump()
+    raw["env"].update(env)
+    return Config.model_validate(raw)
+
+
+def test_the_robot_receives_the_base_action_plus_the_scaled_correction_clipped():
+    np.testing.assert_allclose(
+        residual_action(np.array([[0.2], [0.9]]), np.array([[0.5], [0.5]]), 0.4), [[0.4], [1.0]]
+    )
+    env = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9")
+    obs, _ = env.reset(seed=0)
+    los = LOSPolicy(env)
+    for correction in (0.0, -0.3):
+        policy = ResidualPolicy(Constant(correction), LOSPolicy(env), 0.5)
+        np.testing.assert_allclose(policy.act(obs), np.clip(los.act(obs) + 0.5 * correction, -1, 1))
+    env.close()
+
+
+def test_training_envs_step_the_base_controller_plus_the_agents_correction():
+    """A zero correction swims exactly as LOS does; a constant one shifts phi_0 by scale * it."""
+    config = _config(residual="los", residual_scale=0.5, normalize={"observation": False})
+    venv = make_vec_env(config, seed=3)
+    reference = make_vec_env(_config(normalize={"observation": False}), seed=3)
+    los = LOSPolicy(gym.make("SnakePathFollowing-v0", **config.env.kwargs))
+    obs, ref_obs = venv.reset(), reference.reset()
+    for correction in (0.0, 0.0, 0.4, 0.4):
+        ref_action = np.clip(los.act(ref_obs) + 0.5 * correction, -1, 1)
+        obs, *_ = venv.step(np.full((venv.num_envs, 1), correction, dtype=np.float32))
+        ref_obs, *_ = reference.step(ref_action.astype(np.float32))
+        np.testing.assert_allclose(obs, ref_obs, rtol=1e-6, atol=1e-6)
+    venv.close()
+    reference.close()
+
+
+@pytest.mark.parametrize(
+    ("residual", "match"),
+    [("lqr", "not a controller of SnakePathFollowing-v0"), ("ilos", "keeps state")],
+)
+def test_a_residual_base_must_be_a_stateless_controller_of_the_robot(residual, match):
+    with pytest.raises(ValueError, match=match):
+        _config(residual=residual)
+
+
+def test_a_residual_run_is_evaluated_with_its_base_controller(tmp_path):
+    """Train 2,048 steps on LOS; the loaded run's policy is LOS plus the agent's correction."""
+    run_dir = tmp_path / "run"
+    args = ["--config", str(SMOKE), "--run-dir", str(run_dir), "--no-progress"]
+    sets = ["env.residual=los", "train.total_timesteps=2048", "train.eval_interval=100000"]
+    sets.append("train.eval_scenarios=[lateral-parallel-0.89]")
+    assert train.main([*args, *(a for s in sets for a in ("--set", s))]) == 0
+    learned = load_run(run_dir)
+    assert "correcting los" in learned.controller.description
+    env = gym.make("SnakePathFollowing-v0", **learned.env_kwargs)
+    obs, _ = env.reset(seed=1)
+    policy = learned.controller.make_policy(env)
+    assert isinstance(policy, ResidualPolicy)
+    np.testing.assert_allclose(
+        policy.act(obs),
+        np.clip(LOSPolicy(env).act(obs) + 0.5 * policy.agent.act(obs), -1, 1),
+    )
+    env.close()
