@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from envs.common.observation import ObservationLayout
-from envs.snake.task import SnakeTaskConfig, nominal_action, observation_layout
+from envs.snake.task import SnakeTaskConfig, nominal_action
 
 LOOK_AHEAD_DISTANCE = 0.9  # Delta in RAM (18) [m]
 HEADING_GAIN = 0.5  # k_theta in RAM (19) [-]
@@ -72,9 +72,7 @@ class LOSPolicy:
         self.action_mode = config.action_mode
         self.nominal_action = nominal_action(config)
         self.n_joints = config.snake_params().n - 1
-        self.layout: ObservationLayout = observation_layout(
-            self.n_joints + 1, len(self.nominal_action)
-        )
+        self.layout: ObservationLayout = config.observation_layout()
         limit = self.phi0_max if self.action_mode == "gait" else self.joint_offset_max
         self.max_joint_offset = self.phi0_max if max_joint_offset is None else max_joint_offset
         if not 0 < self.max_joint_offset <= limit * (1 + 1e-12):

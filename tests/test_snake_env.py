@@ -9,6 +9,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+from baselines.los import LOSPolicy
 from envs.snake.env import SnakePathFollowingEnv, SnakePathFollowingVecEnv
 
 MODES = [
@@ -213,3 +214,35 @@ def test_action_rate_term_prices_the_change_of_action():
     assert terms[3.0][0] == pytest.approx(-3.0 * dt * first)
     assert terms[3.0][1] == pytest.approx(-3.0 * dt * (1.0**2 + 0.2**2))
     assert terms[3.0][2] == 0.0
+
+
+def test_observation_fields_keep_only_the_named_fields_and_los_reads_them():
+    """``observation_fields`` cuts the named fields out of the full observation (in the
+    layout's order); LOS, which reads its fields by name, swims exactly as before."""
+    names = ("cross_track_error", "heading_error", "previous_action")
+    full = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9")
+    cut = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9", observation_fields=names)
+    layout = full.unwrapped.observation_layout
+    assert [f.name for f in cut.unwrapped.observation_layout] == list(names)
+    assert cut.observation_space.shape == (4,)
+    obs_full, _ = full.reset(seed=0)
+    obs_cut, _ = cut.reset(seed=0)
+    los_full, los_cut = LOSPolicy(full), LOSPolicy(cut)
+    for _ in range(30):
+        columns = np.r_[
+            layout["cross_track_error"], layout["heading_error"], layout["previous_action"]
+        ]
+        np.testing.assert_array_equal(obs_cut, obs_full[columns])
+        obs_full, *_ = full.step(los_full.act(obs_full))
+        obs_cut, *_ = cut.step(los_cut.act(obs_cut))
+    full.close()
+    cut.close()
+
+
+@pytest.mark.parametrize(
+    ("fields", "match"),
+    [(["bogus"], "unknown field"), ([], "non-empty"), (["gait_phase", "gait_phase"], "repeats")],
+)
+def test_bad_observation_fields_fail_clearly(fields, match):
+    with pytest.raises(ValueError, match=f"observation_fields: .*{match}"):
+        SnakePathFollowingEnv(observation_fields=fields)

@@ -76,6 +76,17 @@ class ObservationLayout:
         self[name]  # the clear KeyError
         return self._by_name[name]
 
+    def select(self, names: Sequence[str]) -> tuple[ObservationLayout, np.ndarray]:
+        """The layout of only the fields ``names`` (kept in this layout's order) and the
+        column indices that cut such an observation out of a full one."""
+        unknown = [n for n in names if n not in self.slices]
+        if unknown or not names or len(set(names)) != len(names):
+            what = f"unknown field(s) {unknown}" if unknown else "a non-empty list without repeats"
+            raise ValueError(f"{what}; fields: {list(self.slices)}")
+        kept = [f for f in self.fields if f.name in names]
+        columns = np.concatenate([np.arange(self[f.name].start, self[f.name].stop) for f in kept])
+        return ObservationLayout(kept), columns
+
     def value(self, observation: np.ndarray, name: str) -> np.ndarray:
         """Field ``name`` of observations (..., size) decoded to its unit: ``scaled`` fields
         (..., k) times their scale, ``sincos`` fields as the angle (...,) [rad]."""

@@ -36,7 +36,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     Its structure is declared: ``env.observation_layout`` (an
     :class:`envs.common.observation.ObservationLayout`) maps each name below to its slice and
     decodes it (``layout.value(obs, "heading_error")`` gives radians); read observations
-    through it rather than by index.
+    through it rather than by index. ``observation_fields`` (a list of the names below; default
+    all) keeps only those fields, in this order (``docs/envs.md#observations``).
 
     | field (``observation_layout``) | index | observation | encoding |
     |---|---|---|---|
@@ -109,8 +110,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``params`` overrides of :class:`envs.snake.params.SnakeParams`, ``physics`` ``"analytic"``
     (default) or ``"mujoco"`` (``docs/mujoco.md``), and for the analytic physics ``joint_mode``
     pfl/torque, ``integrator``, ``dt``, ``fluid_randomization``, ``fluid_fit``), actions (``action_mode``, ``modulate_frequency``,
-    ``omega_range_deg_s``, ``phi0_max_deg``, ``joint_offset_max_deg``, ``control_period``), path
-    (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
+    ``omega_range_deg_s``, ``phi0_max_deg``, ``joint_offset_max_deg``, ``control_period``),
+    ``observation_fields``, path (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
     ``start_heading_max_deg``, ``current``, ``random_current_max``), ends
     (``max_episode_seconds``, ``corridor_half_width``, ``max_speed``, ``max_link_rate``,
     ``convergence_band``) and reward weights; plus ``render_mode`` (None or ``"rgb_array"``).

@@ -76,6 +76,9 @@ class SnakeTaskConfig:
     phi0_max_deg: float = 30.0
     joint_offset_max_deg: float = 30.0
     control_period: float = 0.1  # [s] per env step
+    # Observation: the names of the observation_layout fields to keep (None: all of them),
+    # e.g. LOS's information only (cross_track_error, heading_error).
+    observation_fields: tuple[str, ...] | None = None
     # Path and starts.
     path_angle_deg: float = 0.0
     path_offset: float = 0.0  # [m], along the path's left normal
@@ -182,6 +185,23 @@ class SnakeTaskConfig:
                 "coefficients, docs/mujoco.md)"
             )
         self.fluid_randomizer()  # fluid_fit errors
+        self.observation_layout()  # observation_fields errors
+
+    def observation_layout(self) -> ObservationLayout:
+        """The observation of the env these arguments make (``observation_fields`` kept)."""
+        return self._observation_selection()[0]
+
+    def _observation_selection(self) -> tuple[ObservationLayout, np.ndarray | None]:
+        """The observation layout and the columns kept of the full one (None: all)."""
+        full = observation_layout(self.snake_params().n, len(nominal_action(self)))
+        if self.observation_fields is None:
+            return full, None
+        if isinstance(self.observation_fields, str):
+            raise ValueError("observation_fields must be a list of field names")
+        try:
+            return full.select(list(self.observation_fields))
+        except ValueError as err:
+            raise ValueError(f"observation_fields: {err}") from None
 
     def fluid_randomizer(self) -> FluidRandomization | None:
         """The per-episode fluid-coefficient draws these arguments ask for (None: off)."""
@@ -360,7 +380,9 @@ class SnakePathTask(PathTask):
             raise ValueError("omega_range_deg_s does not contain the gait's omega")
         self._nominal = nominal_action(config)
         action_dim = len(self._nominal)
-        self._setup(config, num_envs, render_mode, action_dim, observation_layout(n, action_dim))
+        layout, self._observed_columns = config._observation_selection()
+        self._full_obs_dim = observation_layout(n, action_dim).size  # what measure() computes
+        self._setup(config, num_envs, render_mode, action_dim, layout)
         self.random_starts = RandomStarts(
             tuple(config.start_offset_range),
             math.radians(config.start_heading_max_deg),
@@ -432,7 +454,7 @@ class SnakePathTask(PathTask):
     def measure(self) -> dict[str, np.ndarray]:
         sim = self.sim
         position = sim.position
-        obs = np.empty((self.num_envs, self.obs_dim))
+        obs = np.empty((self.num_envs, self._full_obs_dim))
         out = np.empty((self.num_envs, 6))
         _measure_and_observe(
             position,
@@ -475,7 +497,9 @@ class SnakePathTask(PathTask):
         }
 
     def observe(self, m: dict[str, np.ndarray]) -> np.ndarray:
-        return m["observation"]
+        if self._observed_columns is None:
+            return m["observation"]
+        return m["observation"][:, self._observed_columns]
 
     def info_columns(self, m, completed) -> dict:
         offset = np.add.reduce(self.sim.joint_offset, axis=1) / (self.params.n - 1)
