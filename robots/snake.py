@@ -87,6 +87,23 @@ SUITES = {
     ),
 }
 
+# The current track (issue 11): held-out random starts, as "randomized", in cross currents of
+# 0.05-0.07 m/s from either side, four of them oblique (+-0.03 m/s along the path).
+_CROSS_CURRENTS = [
+    (along, side * cross)
+    for along, cross in [(0.0, 0.05), (0.0, 0.06), (0.0, 0.07), (0.03, 0.05), (-0.03, 0.06)]
+    for side in (1.0, -1.0)
+]
+SUITES["randomized-current"] = numbered(
+    [
+        (
+            f"random-current-{k:02d}",
+            {**SUITES["randomized"][k].overrides, "current": current},
+        )
+        for k, current in enumerate(_CROSS_CURRENTS)
+    ]
+)
+
 # Sim-to-sim transfer: each paper trial on both physics, side by side, with the trial's seed
 # (the MuJoCo body of docs/mujoco.md; a run's analytic-only arguments are reset there, and
 # fluid randomization is off on both). SIM2SIM_SEPARATOR joins trial and physics in the names.
