@@ -1,0 +1,133 @@
+"""Across-seeds claims (evaluation/seeds.py): statistics, intervals, verdicts, inputs."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from scipy import stats
+
+import evaluate
+from evaluation.seeds import Target, aggregate, main, seed_statistic, verdict
+
+
+def _document(policy_times: list[float | None], los_times: list[float], energy: float) -> dict:
+    """A minimal metrics.json: one scenario, a policy and LOS on the same episode seeds."""
+    seeds = list(range(len(los_times)))
+
+    def episodes(times, e):
+        return [
+            {"seed": s, "convergence_time_s": t, "energy_per_m_j": e}
+            for s, t in zip(seeds, times, strict=True)
+        ]
+
+    return {
+        "suite": "randomized",
+        "scenarios": [{"name": "random-00", "seeds": seeds}],
+        "results": {
+            "policy": {"random-00": {"episodes": episodes(policy_times, energy)}},
+            "los": {"random-00": {"episodes": episodes(los_times, 60.0)}},
+        },
+    }
+
+
+def _write(tmp_path: Path, documents: list[dict]) -> list[Path]:
+    paths = []
+    for k, document in enumerate(documents):
+        folder = tmp_path / f"seed-{k}"
+        folder.mkdir()
+        (folder / "metrics.json").write_text(json.dumps(document))
+        paths.append(folder)
+    return paths
+
+
+def test_a_never_converging_episode_counts_as_slowest_in_the_median():
+    assert seed_statistic([10.0, None, 30.0], "median") == 30.0
+    assert seed_statistic([10.0, None, None], "median") == math.inf
+    assert seed_statistic([10.0, None, 30.0], "mean") == 20.0
+
+
+def test_ratios_to_the_baseline_are_averaged_over_seeds_with_a_t_interval(tmp_path):
+    los = [20.0, 22.0, 24.0]  # median 22 s
+    medians = [11.0, 13.2, 15.4]  # per seed: ratios 0.5, 0.6, 0.7
+    documents = [_document([m - 1.0, m, m + 1.0], los, 62.0) for m in medians]
+    target = Target("convergence_time_s", "median", 0.75, at_most=True, relative_to="los")
+    out = aggregate(_write(tmp_path, documents), "policy", [target], ("energy_per_m_j",))
+    result = out["targets"][0]
+    assert result["per_seed"] == pytest.approx([0.5, 0.6, 0.7])
+    half = stats.t.ppf(0.975, 2) * 0.1 / math.sqrt(3)
+    assert result["ci95"] == pytest.approx([0.6 - half, 0.6 + half])
+    assert result["verdict"] == "not resolved"  # 0.6 + 0.248 straddles 0.75
+    energy = out["metrics"]["mean energy_per_m_j"]
+    assert energy["mean"] == 62.0 and energy["baselines"] == {"los": 60.0}
+
+
+@pytest.mark.parametrize(
+    ("interval", "at_most", "expected"),
+    [
+        ([0.5, 0.7], True, "met"),
+        ([0.8, 0.9], True, "missed"),
+        ([0.7, 0.8], True, "not resolved"),
+        ([0.8, 0.9], False, "met"),
+        ([0.5, 0.7], False, "missed"),
+    ],
+)
+def test_a_target_is_met_only_when_the_whole_interval_is_on_its_side(interval, at_most, expected):
+    target = Target("convergence_time_s", "median", 0.75, at_most)
+    assert verdict(interval, sum(interval) / 2, target) == expected
+
+
+def test_evaluations_of_other_episodes_are_refused(tmp_path, capsys):
+    first = _document([10.0], [20.0], 60.0)
+    other = _document([10.0], [20.0], 60.0)
+    other["scenarios"][0]["seeds"] = [7]
+    assert main([str(p) for p in _write(tmp_path, [first, other])]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "other scenarios or episode seeds" in err[0]
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("targets: [{metric: bogus, at_most: 1}]", "metric must be one of"),
+        ("targets: [{metric: energy_per_m_j}]", "exactly one of at_most, at_least"),
+        ("targets: [{metric: energy_per_m_j, at_most: x}]", "must be a number"),
+        ("targets: [{metric: energy_per_m_j, statistic: mode, at_most: 1}]", "statistic"),
+        ("nothing: 1", "needs a 'targets' list"),
+    ],
+)
+def test_bad_targets_files_fail_with_one_line(tmp_path, capsys, text, match):
+    targets = tmp_path / "targets.yaml"
+    targets.write_text(text)
+    (folder,) = _write(tmp_path, [_document([10.0], [20.0], 60.0)])
+    assert main(["--targets", str(targets), str(folder)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and match in err[0]
+
+
+def test_reads_real_evaluations_and_writes_the_report(tmp_path, capsys):
+    """Two evaluate.py runs of LOS (beside ILOS) on the same held-out episodes; LOS against
+    itself in the target, so the ratio is exactly 1 on each 'seed'."""
+    folders = []
+    for k in range(2):
+        out = tmp_path / f"eval-{k}"
+        args = ["--controller", "los", "--baseline", "ilos", "--suite", "randomized"]
+        assert evaluate.main([*args, "--max-seconds", "10", "--out", str(out)]) == 0
+        folders.append(out)
+    targets = tmp_path / "targets.yaml"
+    targets.write_text(
+        "subject: los\ntargets:\n"
+        "  - {metric: energy_per_m_j, statistic: mean, relative_to: ilos, at_most: 1.05}\n"
+    )
+    capsys.readouterr()
+    code = main(["--targets", str(targets), "--out", str(tmp_path / "seeds"), *map(str, folders)])
+    assert code == 0
+    document = json.loads((tmp_path / "seeds" / "seeds.json").read_text())
+    assert document["seeds"] == 2 and document["episodes_per_seed"] == 10
+    ratio = document["targets"][0]
+    assert ratio["per_seed"][0] == ratio["per_seed"][1]  # the same episodes, deterministic
+    assert (
+        "| mean energy_per_m_j / ilos's <= 1.05 |" in (tmp_path / "seeds" / "seeds.md").read_text()
+    )
