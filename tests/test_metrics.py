@@ -183,3 +183,28 @@ def test_paired_verdict_respects_the_confidence_interval():
     missing = compare_paired([1.0, None, 3.0], [2.0, 2.0, None], "lower")
     assert missing["n"] == 1 and missing["verdict"] is None  # one pair: no interval
     assert compare_paired([1.0], [2.0], "none") is None
+
+
+def test_commanded_speed_metrics_only_with_a_command_and_from_the_steady_window():
+    """speed_error_frac = (steady along-path speed - v*) / v*, with the steady window of the
+    cross-track metrics (last half of a 40 s episode); steady J/m over the same samples."""
+    from baselines.los import LOSPolicy
+
+    kwargs = {"start_offset_range": (0.3, 0.3), "max_episode_seconds": 40.0}
+    plain = gym.make("SnakePathFollowing-v0", **kwargs)
+    episode = rollout(plain, LOSPolicy(plain), seed=1)
+    assert "speed_error_frac" not in episode.metrics
+    assert "steady_state_energy_per_m_j" not in episode.metrics
+
+    env = gym.make("SnakePathFollowing-v0", commanded_speed=0.1, **kwargs)
+    episode = rollout(env, LOSPolicy(env), seed=1)
+    m = episode.metrics
+    t, s, e = (episode.series[k] for k in ("time", "along_track", "energy"))
+    i0 = np.flatnonzero(t >= t[-1] - 20.0)[0]
+    speed = (s[-1] - s[i0]) / (t[-1] - t[i0])
+    assert m["steady_state_along_path_speed_m_s"] == pytest.approx(speed)
+    assert m["speed_error_frac"] == pytest.approx((speed - 0.1) / 0.1)
+    assert m["steady_state_energy_per_m_j"] == pytest.approx((e[-1] - e[i0]) / (s[-1] - s[i0]))
+    # LOS with the reference gait swims at ~0.13 m/s: 30 % too fast for 0.1 m/s.
+    assert 0.2 < m["speed_error_frac"] < 0.45
+    assert set(m) <= set(METRICS)

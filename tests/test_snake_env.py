@@ -164,6 +164,20 @@ def test_rgb_array_render_shows_a_frame():
         ({"preset": "mud"}, ValueError, "preset"),
         ({"params": {"legs": 4}}, TypeError, "^params.legs"),
         ({"omega_range_deg_s": (200.0, 100.0)}, ValueError, "omega_range"),
+        ({"modulate_amplitude": "yes"}, ValueError, "^modulate_amplitude"),
+        ({"alpha_range_deg": (40.0, 20.0)}, ValueError, "^alpha_range_deg"),
+        ({"alpha_range_deg": (10.0, 95.0)}, ValueError, "^alpha_range_deg"),
+        (
+            {"modulate_amplitude": True, "alpha_range_deg": (35.0, 45.0)},
+            ValueError,
+            "alpha_range_deg does not contain",
+        ),
+        ({"commanded_speed_range": (0.2, 0.1)}, ValueError, "^commanded_speed_range"),
+        ({"commanded_speed_range": (0.1, 5.0)}, ValueError, "^commanded_speed_range"),
+        ({"commanded_speed_range": 0.1}, ValueError, "^commanded_speed_range"),
+        ({"commanded_speed": 0.0}, ValueError, "^commanded_speed"),
+        ({"commanded_speed": float("nan")}, ValueError, "^commanded_speed"),
+        ({"speed_weight": -1.0}, ValueError, "^speed_weight"),
         ({"render_mode": "human"}, ValueError, "render_mode"),
     ],
 )
@@ -246,3 +260,120 @@ def test_observation_fields_keep_only_the_named_fields_and_los_reads_them():
 def test_bad_observation_fields_fail_clearly(fields, match):
     with pytest.raises(ValueError, match=f"observation_fields: .*{match}"):
         SnakePathFollowingEnv(observation_fields=fields)
+
+
+# ---- commanded path speed (gait-modulation track) -------------------------------------------
+COMMAND = {"commanded_speed_range": (0.04, 0.16)}
+
+
+def _episode(kwargs, seed=0, steps=50, actions=None):
+    """Observations and infos of ``steps`` steps (fixed pseudo-random actions)."""
+    env = SnakePathFollowingEnv(**kwargs)
+    rng = np.random.default_rng(7)
+    obs = [env.reset(seed=seed)[0]]
+    infos = []
+    for _ in range(steps):
+        action = rng.uniform(-1, 1, env.action_space.shape) if actions is None else actions
+        o, _, _, _, info = env.step(action)
+        obs.append(o)
+        infos.append(info)
+    return env, np.array(obs), infos
+
+
+def test_commanded_speed_off_by_default_and_on_changes_no_start_nor_physics():
+    """Off (default): no observation field, reward term or info key of a command. On, with
+    ``speed_weight`` 0: the same start (random offset, heading, current), fluid coefficients
+    and trajectory; only the two fields at the end of the observation are new."""
+    base = {"random_current_max": 0.05, "fluid_randomization": 0.2, "modulate_frequency": True}
+    off_env, off_obs, off_infos = _episode(base)
+    assert "commanded_speed" not in off_env.observation_layout
+    assert "speed" not in off_infos[0]["reward_terms"]
+    assert "commanded_speed" not in off_infos[0] and "alpha" not in off_infos[0]
+    on_env, on_obs, on_infos = _episode({**base, **COMMAND, "speed_weight": 0.0})
+    layout = on_env.observation_layout
+    assert [f.name for f in layout][-2:] == ["commanded_speed", "filtered_path_speed"]
+    assert layout.size == off_env.observation_layout.size + 2
+    np.testing.assert_array_equal(on_obs[:, :-2], off_obs)
+    for on, off in zip(on_infos, off_infos, strict=True):
+        assert on["position"] == off["position"] and on["energy"] == off["energy"]
+        assert on["fluid_coefficients"] == off["fluid_coefficients"]
+        assert on["reward_terms"]["speed"] == 0.0
+
+
+def test_commanded_speed_is_drawn_per_episode_seeded_and_in_range_or_fixed():
+    env = SnakePathFollowingEnv(**COMMAND)
+    layout = env.observation_layout
+    drawn = []
+    for seed in range(40):
+        obs, _ = env.reset(seed=seed)
+        v = float(layout.value(obs, "commanded_speed")[0])
+        info = env.step(env.action_space.sample())[4]
+        assert info["commanded_speed"] == pytest.approx(v, rel=1e-6)  # obs is float32
+        drawn.append(info["commanded_speed"])
+    assert all(0.04 <= v <= 0.16 for v in drawn)
+    assert len(set(drawn)) == len(drawn) and np.ptp(drawn) > 0.08  # spread over the range
+    env.reset(seed=3)
+    again = env.step(env.action_space.sample())[4]["commanded_speed"]
+    assert again == drawn[3]
+    fixed = SnakePathFollowingEnv(**COMMAND, commanded_speed=0.123)  # fixed wins
+    for seed in range(3):
+        fixed.reset(seed=seed)
+        assert fixed.step(fixed.action_space.sample())[4]["commanded_speed"] == 0.123
+
+
+def test_speed_term_is_the_weighted_error_of_the_filtered_along_path_speed():
+    """The filter is an exponential moving average of the per-step along-path speed with the
+    time constant of one gait period, 2 pi / omega; the term is -w dt |filtered - v*|."""
+    kwargs = {**COMMAND, "modulate_frequency": True, "speed_weight": 7.0}
+    env, obs, infos = _episode(kwargs, seed=5, steps=80)
+    dt = 0.1
+    along = [0.0] + [i["along_track"] for i in infos]  # starts at along-track 0
+    filtered = 0.0
+    for k, info in enumerate(infos):
+        speed = (along[k + 1] - along[k]) / dt
+        filtered += (1.0 - np.exp(-dt * info["omega"] / (2 * np.pi))) * (speed - filtered)
+        assert info["filtered_path_speed"] == pytest.approx(filtered, abs=1e-12)
+        error = abs(filtered - info["commanded_speed"])
+        assert info["reward_terms"]["speed"] == pytest.approx(-7.0 * dt * error)
+    layout = env.observation_layout
+    assert layout.value(obs[-1], "filtered_path_speed")[0] == pytest.approx(filtered, rel=1e-6)
+
+
+def test_filtered_speed_is_steady_where_the_raw_speed_oscillates():
+    """Why the filter: with the reference gait held on the path, the per-step along-path speed
+    swings by more than 5 % (the track's tolerance) around its mean; the filtered one by < 2 %."""
+    env = SnakePathFollowingEnv(**COMMAND, start_offset_range=(0.0, 0.0), start_heading_max_deg=0.0)
+    policy = LOSPolicy(env)
+    obs, _ = env.reset(seed=0)
+    along, filtered = [0.0], []
+    for _ in range(600):
+        obs, _, _, _, info = env.step(policy.act(obs))
+        along.append(info["along_track"])
+        filtered.append(info["filtered_path_speed"])
+    raw = np.diff(along)[300:] / 0.1
+    filtered = np.array(filtered[300:])
+    assert raw.std() > 0.05 * raw.mean()
+    assert filtered.std() < 0.02 * raw.mean()
+    assert filtered.mean() == pytest.approx(raw.mean(), rel=0.02)
+
+
+def test_modulate_amplitude_sets_alpha_of_the_gait_envelope():
+    """The last action sets alpha in ``alpha_range_deg`` (mid + a * half); the joints track
+    alpha g(i, n) (eel: g decreasing from the tail); the nominal action keeps the base alpha."""
+    from envs.snake.gait import amplitude_profile
+
+    env = SnakePathFollowingEnv(
+        gait="eel", modulate_frequency=True, modulate_amplitude=True, alpha_range_deg=(20.0, 60.0)
+    )
+    assert env.action_space.shape == (3,)
+    nominal = env.unwrapped.task.nominal_action()
+    assert nominal[2] == pytest.approx(0.0)  # eel reference alpha 40 = the middle of 20-60
+    env.reset(seed=0)
+    profile = amplitude_profile("eel", 9)
+    for a, alpha_deg in ((1.0, 60.0), (-0.5, 30.0)):
+        info = env.step(np.array([0.0, nominal[1], a]))[4]
+        assert info["alpha"] == pytest.approx(np.radians(alpha_deg))
+        np.testing.assert_allclose(
+            env.unwrapped.task.sim.amplitude[0], np.radians(alpha_deg) * profile
+        )
+        assert info["omega"] == pytest.approx(np.radians(120.0))

@@ -9,7 +9,10 @@ Two kinds of metric (table :data:`METRICS`, definitions in ``docs/metrics.md``):
   on waypoint courses, completion;
 - *series* metrics, which need the whole per-step series (:func:`episode_metrics`, computed by
   the rollout of a policy for training's periodic evaluation and for reports alike): the
-  steady-state cross-track error and RAM's forward velocity (28).
+  steady-state cross-track error and RAM's forward velocity (28); when the episode carries a
+  commanded path speed (``info["commanded_speed"]``, the snake's gait-modulation track), the
+  steady-state along-path speed, its error against the command and the steady-state energy per
+  metre.
 
 Two speeds, two names: ``along_path_speed_m_s`` is the distance made good along the path per
 second over the whole episode (it rewards going the right way); ``forward_velocity_m_s`` is
@@ -51,6 +54,15 @@ METRICS: dict[str, Metric] = {
     "along_path_speed_m_s": Metric("m/s", "higher", "distance made good along the path per s"),
     "energy_j": Metric("J", "lower", "actuator energy"),
     "energy_per_m_j": Metric("J/m", "lower", "energy per metre along the path"),
+    "steady_state_along_path_speed_m_s": Metric(
+        "m/s", "none", "steady-state distance made good along the path per s"
+    ),
+    "speed_error_frac": Metric(
+        "-", "none", "(steady-state along-path speed - commanded speed) / commanded speed"
+    ),
+    "steady_state_energy_per_m_j": Metric(
+        "J/m", "lower", "steady-state energy per metre along the path"
+    ),
     "completed": Metric("-", "higher", "course completed (rate)"),
     "time_to_finish_s": Metric("s", "lower", "time to finish the course"),
     "mean_corner_overshoot_m": Metric("m", "lower", "corner overshoot, mean over the corners"),
@@ -63,6 +75,12 @@ SERIES_METRICS = (
     "steady_state_mean_abs_cross_track_m",
     "steady_state_rms_cross_track_m",
     "forward_velocity_m_s",
+)
+# Series metrics of episodes with a commanded path speed (series ``commanded_speed``) only.
+COMMANDED_SPEED_METRICS = (
+    "steady_state_along_path_speed_m_s",
+    "speed_error_frac",
+    "steady_state_energy_per_m_j",
 )
 # Boolean metrics as rates (TensorBoard names); ``success_rate`` is the task's success.
 RATE_NAMES = {
@@ -197,6 +215,40 @@ def steady_state_cross_track(time: np.ndarray, cross_track: np.ndarray) -> tuple
     return float(e.mean()), float(np.sqrt(np.mean(e**2)))
 
 
+def _steady_start(time: np.ndarray) -> int:
+    """Index of the first sample of the :func:`steady_window` (at most the second-to-last)."""
+    window = steady_window(float(time[-1]))
+    return min(int(np.searchsorted(time, time[-1] - window)), len(time) - 2)
+
+
+def steady_state_along_path_speed(time: np.ndarray, along_track: np.ndarray) -> float:
+    """Distance made good along the path per second over the :func:`steady_window` [m/s]:
+    (s(T) - s(T - W)) / W with the samples that bound the window (``time`` and
+    ``along_track`` per step, at least two samples)."""
+    time = np.asarray(time, dtype=float)
+    along = np.asarray(along_track, dtype=float)
+    i0 = _steady_start(time)
+    return float((along[-1] - along[i0]) / (time[-1] - time[i0]))
+
+
+def steady_state_energy_per_metre(
+    time: np.ndarray, along_track: np.ndarray, energy: np.ndarray
+) -> float | None:
+    """Energy [J] per metre made good along the path over the :func:`steady_window` (the same
+    samples as :func:`steady_state_along_path_speed`; ``energy`` is the running account since
+    reset); None below 1 cm."""
+    time = np.asarray(time, dtype=float)
+    i0 = _steady_start(time)
+    return energy_per_metre(
+        float(energy[-1] - energy[i0]), float(along_track[-1] - along_track[i0])
+    )
+
+
+def speed_error_fraction(speed: float, commanded: float) -> float:
+    """(speed - commanded) / commanded [-]: the relative error of holding a commanded speed."""
+    return float((speed - commanded) / commanded)
+
+
 def _number(value: Any) -> float | None:
     """A finite float, or None (JSON has no NaN)."""
     if value is None or isinstance(value, bool):
@@ -211,17 +263,32 @@ def episode_metrics(
     """All metrics of one episode (keys of :data:`METRICS` the env provides), in table order.
 
     ``env_metrics`` is the env's ``info["episode_metrics"]``, taken as they are; ``series``
-    holds per-step ``time``, ``cross_track_error`` and ``position``. A diverging step's sample
-    (the env parks the robot) is left out of the series metrics.
+    holds per-step ``time``, ``cross_track_error`` and ``position``, and for the metrics of a
+    commanded speed (:data:`COMMANDED_SPEED_METRICS`, only if present) ``commanded_speed``,
+    ``along_track`` and ``energy``. A diverging step's sample (the env parks the robot) is
+    left out of the series metrics.
     """
     diverged = bool(env_metrics.get("diverged", False))
     keep = len(series["time"]) - (1 if diverged else 0)
+    commanded = "commanded_speed" in series
     out: dict[str, Any] = {key: None for key in SERIES_METRICS}
+    if commanded:
+        out.update({key: None for key in COMMANDED_SPEED_METRICS})
     if keep >= 2:
         time = series["time"][:keep]
         steady = steady_state_cross_track(time, series["cross_track_error"][:keep])
         out["steady_state_mean_abs_cross_track_m"], out["steady_state_rms_cross_track_m"] = steady
         out["forward_velocity_m_s"] = _number(window_speed(time, series["position"][:keep]))
+        if commanded:
+            along = series["along_track"][:keep]
+            speed = steady_state_along_path_speed(time, along)
+            out["steady_state_along_path_speed_m_s"] = _number(speed)
+            out["speed_error_frac"] = _number(
+                speed_error_fraction(speed, float(series["commanded_speed"][0]))
+            )
+            out["steady_state_energy_per_m_j"] = _number(
+                steady_state_energy_per_metre(time, along, series["energy"][:keep])
+            )
     out.update(env_metrics)
     out["episode_return"] = _number(episode_return)
     return {key: out[key] for key in METRICS if key in out}

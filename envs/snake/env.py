@@ -19,8 +19,9 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     An n-link snake robot (default: the 9-link Mamba with identified coefficients) swims in
     the horizontal plane under the fluid model of RAM (5)-(16) (``docs/snake.md``). Its joints
     track the sinusoidal gait RAM (17) through the feedback-linearizing controller RAM (20). The agent steers by the joint offset phi_0 (and, optionally, modulates the gait
-    frequency omega), as the LOS guidance law of RAM does. The path is a straight line (default
-    the x axis).
+    frequency omega and amplitude alpha), as the LOS guidance law of RAM does. The path is a
+    straight line (default the x axis). Optionally each episode carries a commanded path speed
+    v* to hold (the gait-modulation track, ``docs/tasks.md#gait-modulation``).
 
     ## Action space
     ``Box(-1, 1, (k,), float32)``, normalized, piecewise constant over ``control_period``.
@@ -29,10 +30,12 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     |---|---|---|---|
     | ``gait`` | 0 | joint offset phi_0 | ``a * phi0_max_deg`` |
     | ``joint`` | 0..n-2 | per-joint offsets added to the gait pattern | ``a_i * joint_offset_max_deg`` |
-    | either, if ``modulate_frequency`` | last | gait frequency omega | mid + a * half of ``omega_range_deg_s`` |
+    | either, if ``modulate_frequency`` | after the offsets | gait frequency omega | mid + a * half of ``omega_range_deg_s`` |
+    | either, if ``modulate_amplitude`` | last | gait amplitude alpha (joint i: alpha g(i, n)) | mid + a * half of ``alpha_range_deg`` |
 
     ## Observation space
-    ``Box(-10, 10, (5 + 2(n-1) + 2 + k,), float32)``; for the default (n = 9, gait mode) 24.
+    ``Box(-10, 10, (5 + 2(n-1) + 2 + k (+ 2),), float32)``; for the default (n = 9, gait mode)
+    24; a commanded speed adds the last two fields.
     Its structure is declared: ``env.observation_layout`` (an
     :class:`envs.common.observation.ObservationLayout`) maps each name below to its slice and
     decodes it (``layout.value(obs, "heading_error")`` gives radians); read observations
@@ -48,6 +51,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``joint_rates`` | n+4 .. 2n+2 | joint rates | / 2 rad/s |
     | ``path_velocity`` | 2n+3, 2n+4 | CM velocity along and across the path | / 0.2 m/s |
     | ``previous_action`` | 2n+5 .. | previous action (clipped) | as sent |
+    | ``commanded_speed`` (with a command) | second to last | commanded path speed v* | / 0.2 m/s |
+    | ``filtered_path_speed`` (with a command) | last | CM speed along the path, filtered over one gait period (below) | / 0.2 m/s |
 
     ## Rewards
     Per step, summed; each term is in ``info["reward_terms"]``.
@@ -60,6 +65,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J] | ``energy_weight`` (0.02) |
     | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action [s] | ``action_rate_weight`` (0) |
     | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
+    | ``speed`` (with a command only) | -abs(v_f - v*) * control_period [m], v_f the filtered along-path speed | ``speed_weight`` (20) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
 
     ## Starting state
@@ -89,10 +95,30 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``time`` [s], ``position`` (CM, world) [m], ``along_track``, ``cross_track_error`` [m],
     ``heading_error`` [rad], ``forward_velocity`` (RAM (4)) [m/s], ``mean_power`` over the
     step [W], ``energy`` since reset (the episode's account: 0 for a diverging step) [J],
-    ``joint_offset`` (mean commanded offset) [rad], ``omega`` [rad/s], ``reward_terms``,
+    ``joint_offset`` (mean commanded offset) [rad], ``omega`` [rad/s], ``alpha`` [rad] (with
+    ``modulate_amplitude``), ``commanded_speed`` and ``filtered_path_speed`` [m/s] (with a
+    command), ``reward_terms``,
     ``diverged``, ``left_corridor``, ``invalid_action``; plus ``episode_metrics`` on the last
     step; with fluid randomization, ``fluid_coefficients`` (this episode's drawn
     ``{"C_f": ..., "C_D": ..., "C_A": ...}``).
+
+    ## Commanded path speed (gait-modulation track)
+    Off by default (no field, term or info key, and the episodes are as without it). With
+    ``commanded_speed_range = (lo, hi)`` [m/s] every episode draws v* uniformly in it from the
+    episode generator, after every other draw (start, fluid coefficients: they do not change);
+    ``commanded_speed`` [m/s] fixes v* (evaluation; it wins over a range). The speed signal
+    v_f is an exponential moving average of each step's mean along-path CM speed with the time
+    constant of one gait period, v_f += (1 - exp(-control_period omega / 2 pi)) (v - v_f),
+    from 0 at rest: the raw speed swings by ~15 % over a gait cycle, v_f by ~1 %. The episode
+    metrics gain ``speed_error_frac`` and the steady-state speed and energy per metre
+    (``docs/metrics.md``); ``python -m baselines.gait_sweep`` measures the best sinusoidal
+    gait at each speed.
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``commanded_speed_range`` | None (off) | (lo, hi), 0 < lo < hi <= 1 m/s: v* drawn per episode |
+    | ``commanded_speed`` | None (off) | v* in (0, 1] m/s for every episode |
+    | ``speed_weight`` | 20 | weight of the ``speed`` term |
 
     ## Fluid randomization (domain randomization, analytic physics)
     At every reset each robot draws its fluid coefficients from its episode generator (after
@@ -110,8 +136,10 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``params`` overrides of :class:`envs.snake.params.SnakeParams`, ``physics`` ``"analytic"``
     (default) or ``"mujoco"`` (``docs/mujoco.md``), and for the analytic physics ``joint_mode``
     pfl/torque, ``integrator``, ``dt``, ``fluid_randomization``, ``fluid_fit``), actions (``action_mode``, ``modulate_frequency``,
-    ``omega_range_deg_s``, ``phi0_max_deg``, ``joint_offset_max_deg``, ``control_period``),
-    ``observation_fields``, path (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
+    ``omega_range_deg_s``, ``modulate_amplitude``, ``alpha_range_deg``, ``phi0_max_deg``,
+    ``joint_offset_max_deg``, ``control_period``), ``observation_fields``, commanded speed
+    (``commanded_speed_range``, ``commanded_speed``), path
+    (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
     ``start_heading_max_deg``, ``current``, ``random_current_max``), ends
     (``max_episode_seconds``, ``corridor_half_width``, ``max_speed``, ``max_link_rate``,
     ``convergence_band``) and reward weights; plus ``render_mode`` (None or ``"rgb_array"``).

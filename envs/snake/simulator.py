@@ -80,6 +80,8 @@ class SnakePhysics(Simulator, Protocol):
 
     def set_omega(self, omega: np.ndarray) -> None: ...
 
+    def set_amplitude(self, amplitude: np.ndarray) -> None: ...
+
     def joint_torques_and_power(self) -> tuple[np.ndarray, np.ndarray]: ...
 
     def link_endpoints(self) -> np.ndarray: ...
@@ -90,6 +92,7 @@ class SnakeSimulator:
 
     Implements :class:`SnakePhysics`: the env's task reads it and commands it
     (:meth:`reset`, :meth:`set_gait`, :meth:`set_joint_offset`, :meth:`set_omega`,
+    :meth:`set_amplitude`,
     :meth:`advance`, :meth:`clear_non_finite`) and never writes its arrays.
     """
 
@@ -176,6 +179,11 @@ class SnakeSimulator:
     def set_omega(self, omega: np.ndarray) -> None:
         """Gait frequency of every robot, (B,) [rad/s]."""
         self.omega[:] = omega
+
+    def set_amplitude(self, amplitude: np.ndarray) -> None:
+        """Per-joint gait amplitudes alpha g(i, n), (B, n-1) [rad] (the pattern's phase and
+        lags stay)."""
+        self.amplitude[:] = amplitude
 
     def clear_non_finite(self, mask: np.ndarray) -> None:
         """Non-finite state entries of the masked robots set to 0 (see :class:`Simulator`)."""

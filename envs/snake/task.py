@@ -20,7 +20,7 @@ from envs.common.observation import ObservationField, ObservationLayout
 from envs.common.path import Segment
 from envs.common.task import OBSERVATION_BOUND, PathTask
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
-from envs.snake.gait import REFERENCE_GAITS, Gait
+from envs.snake.gait import REFERENCE_GAITS, Gait, amplitude_profile
 from envs.snake.params import PRESET_FOR_GAIT, PRESETS, SnakeParams
 from envs.snake.randomization import (
     MAX_SPREAD,
@@ -44,6 +44,7 @@ PHYSICS = ("analytic", "mujoco")
 MAX_CONTROL_PERIOD = 1.0  # [s]
 MIN_INTEGRATION_STEP = 1e-4  # [s]
 MAX_EPISODE_SECONDS = 86400.0  # [s]
+MAX_SPEED = 1.0  # [m/s]: bound of a commanded path speed (the Mamba swims at ~0.1-0.2 m/s)
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,8 @@ class SnakeTaskConfig:
     action_mode: str = "gait"
     modulate_frequency: bool = False
     omega_range_deg_s: tuple[float, float] = (60.0, 180.0)
+    modulate_amplitude: bool = False
+    alpha_range_deg: tuple[float, float] = (15.0, 45.0)
     phi0_max_deg: float = 30.0
     joint_offset_max_deg: float = 30.0
     control_period: float = 0.1  # [s] per env step
@@ -87,6 +90,10 @@ class SnakeTaskConfig:
     start_heading_max_deg: float = 100.0
     current: tuple[float, float] = (0.0, 0.0)  # constant current, world frame [m/s]
     random_current_max: float = 0.0  # [m/s]; > 0 adds a random current to random starts
+    # Commanded path speed v* (gait-modulation track): drawn uniformly from
+    # commanded_speed_range per episode, or fixed by commanded_speed [m/s]; None and None = off.
+    commanded_speed_range: tuple[float, float] | None = None
+    commanded_speed: float | None = None
     # Episode end.
     max_episode_seconds: float = 90.0
     corridor_half_width: float = 5.0  # [m] of |cross-track|
@@ -100,6 +107,7 @@ class SnakeTaskConfig:
     energy_weight: float = 0.02
     action_rate_weight: float = 0.0  # per (change of the normalized action)^2 per second
     out_of_band_weight: float = 0.0  # per second outside the convergence band
+    speed_weight: float = 20.0  # per (m/s) of abs(v_along - v*) per second; with a command only
     divergence_penalty: float = 10.0
 
     def __post_init__(self) -> None:
@@ -130,10 +138,9 @@ class SnakeTaskConfig:
                 get_scenario(self.scenario)
             except ValueError as err:
                 raise ValueError(f"scenario: {err}") from None
-        if not isinstance(self.modulate_frequency, bool):
-            raise ValueError(
-                f"modulate_frequency must be true or false (got {self.modulate_frequency!r})"
-            )
+        for name in ("modulate_frequency", "modulate_amplitude"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false (got {getattr(self, name)!r})")
         check_number("alpha_deg", self.alpha_deg, 0.0, 90.0, optional=True)
         check_number("omega_deg_s", self.omega_deg_s, 0.0, 3600.0, strict_low=True, optional=True)
         check_number("delta_deg", self.delta_deg, -360.0, 360.0, optional=True)
@@ -149,6 +156,14 @@ class SnakeTaskConfig:
         check_number("start_heading_max_deg", self.start_heading_max_deg, 0.0, 180.0)
         check_range("start_offset_range", self.start_offset_range, 0.0)
         check_range("omega_range_deg_s", self.omega_range_deg_s, 0.0, strict=True)
+        check_range("alpha_range_deg", self.alpha_range_deg, 0.0, strict=True)
+        check_number("alpha_range_deg", self.alpha_range_deg[1], 0.0, 90.0)
+        if self.commanded_speed_range is not None:
+            check_range("commanded_speed_range", self.commanded_speed_range, 0.0, strict=True)
+            check_number("commanded_speed_range", self.commanded_speed_range[1], 0.0, MAX_SPEED)
+        check_number(
+            "commanded_speed", self.commanded_speed, 0.0, MAX_SPEED, strict_low=True, optional=True
+        )
         positive = ("corridor_half_width", "max_speed", "max_link_rate", "convergence_band")
         require_numbers(self, positive, 0.0, strict=True)
         weights = (
@@ -158,6 +173,7 @@ class SnakeTaskConfig:
             "energy_weight",
             "action_rate_weight",
             "out_of_band_weight",
+            "speed_weight",
             "divergence_penalty",
             "random_current_max",
         )
@@ -193,7 +209,9 @@ class SnakeTaskConfig:
 
     def _observation_selection(self) -> tuple[ObservationLayout, np.ndarray | None]:
         """The observation layout and the columns kept of the full one (None: all)."""
-        full = observation_layout(self.snake_params().n, len(nominal_action(self)))
+        full = observation_layout(
+            self.snake_params().n, len(nominal_action(self)), self.speed_commanded
+        )
         if self.observation_fields is None:
             return full, None
         if isinstance(self.observation_fields, str):
@@ -206,6 +224,11 @@ class SnakeTaskConfig:
     def fluid_randomizer(self) -> FluidRandomization | None:
         """The per-episode fluid-coefficient draws these arguments ask for (None: off)."""
         return fluid_randomization(self.snake_params(), self.fluid_randomization, self.fluid_fit)
+
+    @property
+    def speed_commanded(self) -> bool:
+        """Whether episodes carry a commanded path speed v* (observation, reward, info)."""
+        return self.commanded_speed_range is not None or self.commanded_speed is not None
 
     @property
     def gait_kind(self) -> str:
@@ -250,9 +273,26 @@ def physics_overrides(physics: str) -> dict:
     return {"physics": physics, **(ANALYTIC_ONLY if physics == "mujoco" else {})}
 
 
-def observation_layout(n: int, action_dim: int) -> ObservationLayout:
-    """The observation of ``SnakePathFollowing-v0`` for n links and ``action_dim`` actions."""
+def observation_layout(n: int, action_dim: int, commanded_speed: bool = False) -> ObservationLayout:
+    """The observation of ``SnakePathFollowing-v0`` for n links and ``action_dim`` actions;
+    ``commanded_speed``: with the two fields of a commanded path speed at the end."""
     F = ObservationField
+    command = [
+        F(
+            "commanded_speed",
+            1,
+            scale=VELOCITY_SCALE,
+            unit="m/s",
+            description="commanded path speed v* of the episode",
+        ),
+        F(
+            "filtered_path_speed",
+            1,
+            scale=VELOCITY_SCALE,
+            unit="m/s",
+            description="CM speed along the path, filtered over one gait period",
+        ),
+    ]
     return ObservationLayout(
         [
             F(
@@ -274,6 +314,7 @@ def observation_layout(n: int, action_dim: int) -> ObservationLayout:
                 description="CM velocity along and across the path",
             ),
             F("previous_action", action_dim, description="the last action, as sent (clipped)"),
+            *(command if commanded_speed else []),
         ]
     )
 
@@ -340,14 +381,33 @@ def _measure_and_observe(
             row[i] = min(max(row[i], -OBSERVATION_BOUND), OBSERVATION_BOUND)
 
 
+def gait_action_indices(config: SnakeTaskConfig) -> tuple[int | None, int | None]:
+    """Indices of the omega and alpha actions (None: not modulated), after the offsets."""
+    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    omega = offsets if config.modulate_frequency else None
+    alpha = offsets + int(config.modulate_frequency) if config.modulate_amplitude else None
+    return omega, alpha
+
+
+def _normalized(value: float, bounds_deg: tuple[float, float]) -> float:
+    """``value`` [rad or rad/s] as the action in [-1, 1] that maps to it: mid + a * half of
+    ``bounds_deg`` (in degrees)."""
+    lo, hi = (math.radians(b) for b in bounds_deg)
+    return (value - 0.5 * (hi + lo)) / (0.5 * (hi - lo))
+
+
 def nominal_action(config: SnakeTaskConfig) -> np.ndarray:
-    """The action that keeps ``config``'s base gait unchanged (zero offsets, nominal omega)."""
+    """The action that keeps ``config``'s base gait unchanged (zero offsets, nominal omega and
+    alpha)."""
     n = config.snake_params().n
     dim = (1 if config.action_mode == "gait" else n - 1) + int(config.modulate_frequency)
-    action = np.zeros(dim)
-    if config.modulate_frequency:
-        lo, hi = (math.radians(w) for w in config.omega_range_deg_s)
-        action[-1] = (config.base_gait().omega - 0.5 * (hi + lo)) / (0.5 * (hi - lo))
+    action = np.zeros(dim + int(config.modulate_amplitude))
+    omega, alpha = gait_action_indices(config)
+    gait = config.base_gait()
+    if omega is not None:
+        action[omega] = _normalized(gait.omega, config.omega_range_deg_s)
+    if alpha is not None:
+        action[alpha] = _normalized(gait.alpha, config.alpha_range_deg)
     return action
 
 
@@ -378,11 +438,24 @@ class SnakePathTask(PathTask):
         self.omega_mid, self.omega_half = 0.5 * (hi + lo), 0.5 * (hi - lo)
         if config.modulate_frequency and not lo <= self.gait.omega <= hi:
             raise ValueError("omega_range_deg_s does not contain the gait's omega")
+        lo, hi = (math.radians(a) for a in config.alpha_range_deg)
+        self.alpha_mid, self.alpha_half = 0.5 * (hi + lo), 0.5 * (hi - lo)
+        if config.modulate_amplitude and not lo <= self.gait.alpha <= hi:
+            raise ValueError("alpha_range_deg does not contain the gait's alpha")
+        self._omega_index, self._alpha_index = gait_action_indices(config)
+        self._profile = amplitude_profile(self.gait.kind, n)  # g(i, n) of RAM (17)
+        self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
         action_dim = len(self._nominal)
         layout, self._observed_columns = config._observation_selection()
-        self._full_obs_dim = observation_layout(n, action_dim).size  # what measure() computes
+        # What measure() computes: the full observation.
+        self._full_obs_dim = observation_layout(n, action_dim, config.speed_commanded).size
         self._setup(config, num_envs, render_mode, action_dim, layout)
+        # Commanded path speed v* per robot and the filtered along-path speed (the state of
+        # the filter, updated after every step; see course_update).
+        self.commanded_speed = np.zeros(num_envs)
+        self.filtered_speed = np.zeros(num_envs)
+        self._along = np.zeros(num_envs)
         self.random_starts = RandomStarts(
             tuple(config.start_offset_range),
             math.radians(config.start_heading_max_deg),
@@ -432,6 +505,14 @@ class SnakePathTask(PathTask):
             drawn = self.fluid.draw(rng)
             self.sim.set_robot_params(index, replace(self.params, **drawn))
             self.fluid_coefficients[index] = {**self.fluid_coefficients[index], **drawn}
+        cfg = self.config
+        if cfg.speed_commanded:  # the last draw: starts and coefficients do not depend on it
+            if cfg.commanded_speed is not None:
+                self.commanded_speed[index] = cfg.commanded_speed
+            else:
+                self.commanded_speed[index] = rng.uniform(*cfg.commanded_speed_range)
+            self.filtered_speed[index] = 0.0  # at rest
+            self._along[index] = self.path.to_frame(self.sim.position[index])[0]
 
     def reset_commands(self, indices: np.ndarray) -> None:
         self.sim.set_gait(self.gait, indices)
@@ -444,8 +525,23 @@ class SnakePathTask(PathTask):
             self.sim.set_joint_offset(actions[:, :1] * self.phi0_max)  # phi_0, RAM (17)
         else:
             self.sim.set_joint_offset(actions[:, : self.params.n - 1] * self.joint_offset_max)
-        if self.config.modulate_frequency:
-            self.sim.set_omega(self.omega_mid + actions[:, -1] * self.omega_half)
+        if self._omega_index is not None:
+            self.sim.set_omega(self.omega_mid + actions[:, self._omega_index] * self.omega_half)
+        if self._alpha_index is not None:  # alpha g(i, n) of RAM (17)
+            self.alpha[:] = self.alpha_mid + actions[:, self._alpha_index] * self.alpha_half
+            self.sim.set_amplitude(self.alpha[:, None] * self._profile)
+
+    def course_update(self) -> np.ndarray:
+        """With a commanded speed: the filtered along-path speed, an exponential moving
+        average of this step's mean along-path speed with the time constant of one gait period
+        2 pi / omega (docs/tasks.md#gait-modulation); a straight path has no course to end."""
+        if self.config.speed_commanded:
+            along = self.path.to_frame(self.sim.position)[:, 0]
+            speed = (along - self._along) / self.control_period
+            self._along = along
+            gain = -np.expm1(-self.control_period * self.sim.omega / (2.0 * math.pi))
+            self.filtered_speed += gain * (speed - self.filtered_speed)
+        return self._no_robot
 
     def exceeds_limits(self, m: dict[str, np.ndarray]) -> np.ndarray:
         cfg = self.config
@@ -455,6 +551,9 @@ class SnakePathTask(PathTask):
         sim = self.sim
         position = sim.position
         obs = np.empty((self.num_envs, self._full_obs_dim))
+        if self.config.speed_commanded:  # the last two fields; the kernel clips them
+            obs[:, -2] = self.commanded_speed / VELOCITY_SCALE
+            obs[:, -1] = self.filtered_speed / VELOCITY_SCALE
         out = np.empty((self.num_envs, 6))
         _measure_and_observe(
             position,
@@ -485,7 +584,7 @@ class SnakePathTask(PathTask):
         dt = self.control_period
         # Scalar factors first: one array operation per factor (the single-robot step is
         # dominated by per-call overheads).
-        return {
+        terms = {
             "progress": cfg.progress_weight * progress,
             "cross_track": (-cfg.cross_track_weight * dt) * np.abs(m["cross"]),
             "heading": (cfg.heading_weight * dt) * (np.cos(m["heading_error"]) - 1.0),
@@ -495,6 +594,11 @@ class SnakePathTask(PathTask):
             "out_of_band": (-cfg.out_of_band_weight * dt)
             * (np.abs(m["cross"]) > cfg.convergence_band),
         }
+        if cfg.speed_commanded:
+            terms["speed"] = (-cfg.speed_weight * dt) * np.abs(
+                self.filtered_speed - self.commanded_speed
+            )
+        return terms
 
     def observe(self, m: dict[str, np.ndarray]) -> np.ndarray:
         if self._observed_columns is None:
@@ -504,6 +608,11 @@ class SnakePathTask(PathTask):
     def info_columns(self, m, completed) -> dict:
         offset = np.add.reduce(self.sim.joint_offset, axis=1) / (self.params.n - 1)
         columns = {"joint_offset": offset, "omega": self.sim.omega}
+        if self.config.modulate_amplitude:
+            columns["alpha"] = self.alpha
+        if self.config.speed_commanded:
+            columns["commanded_speed"] = self.commanded_speed
+            columns["filtered_path_speed"] = self.filtered_speed
         if self.fluid is not None:
             columns["fluid_coefficients"] = self._fluid_column
         return columns

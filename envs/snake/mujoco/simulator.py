@@ -51,6 +51,7 @@ class MujocoSnakeSimulator:
     # the attributes both share: theta, velocity, the gait arrays, dt and _integrate).
     _allocate_gait_state = SnakeSimulator._allocate_gait_state
     set_gait = SnakeSimulator.set_gait
+    set_amplitude = SnakeSimulator.set_amplitude
     advance = SnakeSimulator.advance
     heading = SnakeSimulator.heading
     forward_velocity = SnakeSimulator.forward_velocity
