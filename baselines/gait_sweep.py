@@ -1,0 +1,327 @@
+"""The most efficient sinusoidal gait for a path speed: LOS steering over a grid of gaits.
+
+The classical answer to the gait-modulation track of ``SnakePathFollowing-v0`` (hold a
+commanded path speed v* with the least energy, docs/tasks.md#gait-modulation): for each gait
+family (lateral undulation and eel-like motion, RAM (17), docs/snake.md#gaits) and each
+amplitude alpha and frequency omega of a grid, with the phase lag delta at the family's
+reference (40 deg for both), LOS (baselines/los.py, paper gains) steers one robot along the path
+and we measure its steady-state along-path speed and energy per metre.
+
+Episodes (:func:`measure_gait`) start on the path, aligned with it, at rest, with no current,
+and last ``seconds`` (60 s by default); the measures cover the steady window of
+:mod:`envs.common.metrics` (the last 30 s): ``steady_state_along_path_speed_m_s``,
+``steady_state_energy_per_m_j`` and ``steady_state_mean_abs_cross_track_m``, computed by the
+same functions as the env's episode metrics. So each point is the cost of *cruising* with a
+gait, without the convergence from a distant start.
+
+The *front* (:func:`front`) is the lower envelope of the energy-per-metre vs speed plane:
+the gaits that no other gait beats with at least the same speed and at most the same energy
+per metre, over both families, among the gaits that hold the path (steady mean abs(p_y) at
+most ``max_cross_track``, 0.03 m, the track's target). :func:`best_energy_per_metre` reads it
+at a speed v, interpolating linearly between the front's gaits: the J/m of the best sinusoidal
+gait at v, what a policy that holds v is compared with.
+
+    python -m baselines.gait_sweep [--quick] [--gaits lateral,eel] [--alpha-deg 15:45:5]
+        [--omega-deg-s 60:180:15] [--seconds 60] [--out DIR]
+
+writes ``DIR/gait_sweep.json`` (the grid, the front, its speed range and three commanded speeds
+spanning it) and ``DIR/gait_sweep.png`` (the plane). Both grid ranges default to the actuator
+ranges of ``configs/snake_gait_ppo.yaml``, so the baseline has the policy's authority.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.los import LOSPolicy
+from envs.common.metrics import (
+    steady_state_along_path_speed,
+    steady_state_cross_track,
+    steady_state_energy_per_metre,
+)
+from envs.snake.env import SnakePathFollowingEnv
+from envs.snake.gait import REFERENCE_GAITS
+from envs.snake.task import SnakeTaskConfig
+
+GAITS = ("lateral", "eel")
+ALPHA_DEG = (15.0, 45.0, 5.0)  # lo, hi, step: the config's alpha_range_deg
+OMEGA_DEG_S = (60.0, 180.0, 15.0)  # the config's (and the env's default) omega_range_deg_s
+QUICK = {"alpha_deg": (20.0, 40.0, 10.0), "omega_deg_s": (60.0, 180.0, 60.0), "seconds": 30.0}
+SECONDS = 60.0  # [s] per episode: the steady window is its last 30 s
+MAX_CROSS_TRACK = 0.03  # [m]: steady mean abs(p_y) of a gait that holds the path
+# Commanded speeds of the track: at these fractions of the front's speed range.
+SPAN_FRACTIONS = (0.2, 0.5, 0.8)
+
+
+@dataclass(frozen=True)
+class GaitPoint:
+    """One gait of the grid and what it measured over the steady window."""
+
+    gait: str
+    alpha_deg: float
+    omega_deg_s: float
+    delta_deg: float
+    speed_m_s: float  # steady-state along-path speed
+    energy_per_m_j: float | None  # steady-state energy per metre (None: no progress)
+    cross_track_m: float  # steady-state mean abs(p_y)
+    diverged: bool
+
+    @property
+    def holds_path(self) -> bool:
+        return not self.diverged and self.cross_track_m <= MAX_CROSS_TRACK
+
+
+def measure_gait(
+    gait: str,
+    alpha_deg: float,
+    omega_deg_s: float,
+    seconds: float = SECONDS,
+    env_kwargs: dict[str, Any] | None = None,
+) -> GaitPoint:
+    """One LOS episode with the gait (``gait``, alpha, omega, the family's reference delta)
+    from on the path at rest; ``env_kwargs``: further env arguments (e.g. ``preset``)."""
+    delta = REFERENCE_GAITS[gait]["delta_deg"]
+    env = SnakePathFollowingEnv(
+        **(env_kwargs or {}),
+        gait=gait,
+        alpha_deg=alpha_deg,
+        omega_deg_s=omega_deg_s,
+        delta_deg=delta,
+        scenario=None,
+        start_offset_range=(0.0, 0.0),
+        start_heading_max_deg=0.0,
+        current=(0.0, 0.0),
+        random_current_max=0.0,
+        max_episode_seconds=seconds,
+    )
+    policy = LOSPolicy(env)
+    obs, _ = env.reset(seed=0)
+    policy.reset()
+    series: dict[str, list[float]] = {k: [] for k in ("time", "along", "energy", "cross")}
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs))
+        done = terminated or truncated
+        for key, name in (
+            ("time", "time"),
+            ("along", "along_track"),
+            ("energy", "energy"),
+            ("cross", "cross_track_error"),
+        ):
+            series[key].append(info[name])
+    env.close()
+    diverged = bool(info["diverged"])
+    keep = len(series["time"]) - int(diverged)  # the diverging sample is left out
+    t, s, e, c = (np.asarray(series[k][:keep]) for k in ("time", "along", "energy", "cross"))
+    return GaitPoint(
+        gait,
+        float(alpha_deg),
+        float(omega_deg_s),
+        float(delta),
+        steady_state_along_path_speed(t, s),
+        steady_state_energy_per_metre(t, s, e),
+        steady_state_cross_track(t, c)[0],
+        diverged,
+    )
+
+
+def grid(lo: float, hi: float, step: float) -> list[float]:
+    """lo, lo + step, ..., hi (hi included when it is on the grid)."""
+    count = int(math.floor((hi - lo) / step + 1e-9)) + 1
+    return [round(lo + k * step, 9) for k in range(count)]
+
+
+def sweep(
+    gaits: tuple[str, ...] = GAITS,
+    alphas_deg: list[float] | None = None,
+    omegas_deg_s: list[float] | None = None,
+    seconds: float = SECONDS,
+    env_kwargs: dict[str, Any] | None = None,
+) -> list[GaitPoint]:
+    """:func:`measure_gait` over every family x alpha x omega."""
+    alphas_deg = alphas_deg or grid(*ALPHA_DEG)
+    omegas_deg_s = omegas_deg_s or grid(*OMEGA_DEG_S)
+    return [
+        measure_gait(g, a, w, seconds, env_kwargs)
+        for g in gaits
+        for a in alphas_deg
+        for w in omegas_deg_s
+    ]
+
+
+def front(points: list[GaitPoint]) -> list[GaitPoint]:
+    """The non-dominated gaits that hold the path, by increasing speed: no other such gait is
+    at least as fast with at most the same energy per metre (so J/m rises with speed)."""
+    valid = [p for p in points if p.holds_path and p.energy_per_m_j is not None and p.speed_m_s > 0]
+    out: list[GaitPoint] = []
+    for p in sorted(valid, key=lambda p: (-p.speed_m_s, p.energy_per_m_j)):
+        if not out or p.energy_per_m_j < out[-1].energy_per_m_j:
+            out.append(p)  # cheaper than every faster gait
+    return out[::-1]
+
+
+def best_energy_per_metre(speed: float, front_points: list[dict] | list[GaitPoint]) -> float:
+    """The J/m of the best sinusoidal gait at path speed ``speed`` [m/s]: the front (points of
+    :func:`front`, or their dicts as in the JSON) interpolated linearly in speed. A speed
+    outside the front's range raises ValueError (there is no measured gait to compare with)."""
+    rows = [p if isinstance(p, dict) else asdict(p) for p in front_points]
+    if not rows:
+        raise ValueError("the gait front is empty")
+    v = np.array([r["speed_m_s"] for r in rows])
+    j = np.array([r["energy_per_m_j"] for r in rows])
+    if not v[0] - 1e-12 <= speed <= v[-1] + 1e-12:
+        raise ValueError(
+            f"speed {speed:g} m/s is outside the gait front's range [{v[0]:.4f}, {v[-1]:.4f}] m/s"
+        )
+    return float(np.interp(speed, v, j))
+
+
+def load_front(path: str | Path) -> list[dict]:
+    """The front of a ``gait_sweep.json`` written by this module."""
+    return json.loads(Path(path).read_text())["front"]
+
+
+def commanded_speeds(front_points: list[GaitPoint]) -> list[float]:
+    """Three commanded speeds spanning the front: at :data:`SPAN_FRACTIONS` of its speed
+    range, rounded to 5 mm/s (inside the range)."""
+    lo, hi = front_points[0].speed_m_s, front_points[-1].speed_m_s
+    speeds = []
+    for f in SPAN_FRACTIONS:
+        v = round((lo + f * (hi - lo)) / 0.005) * 0.005
+        speeds.append(round(min(max(v, lo), hi), 4))
+    return speeds
+
+
+def summary(points: list[GaitPoint], settings: dict[str, Any]) -> dict[str, Any]:
+    """The JSON document: settings, every point, the front, its range, the three speeds."""
+    best = front(points)
+    doc: dict[str, Any] = {
+        "settings": settings,
+        "points": [asdict(p) for p in points],
+        "front": [asdict(p) for p in best],
+    }
+    if best:
+        doc["front_speed_range_m_s"] = [best[0].speed_m_s, best[-1].speed_m_s]
+        doc["commanded_speeds_m_s"] = commanded_speeds(best)
+    return doc
+
+
+def plot(doc: dict[str, Any], path: str | Path) -> None:
+    """The energy-per-metre vs speed plane: every gait, the front, the commanded speeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for gait, colour in zip(GAITS, ("tab:blue", "tab:orange"), strict=True):
+        rows = [p for p in doc["points"] if p["gait"] == gait and p["energy_per_m_j"]]
+        held = [p for p in rows if p["cross_track_m"] <= MAX_CROSS_TRACK and not p["diverged"]]
+        off = [p for p in rows if p not in held]
+        ax.scatter(
+            [p["speed_m_s"] for p in held],
+            [p["energy_per_m_j"] for p in held],
+            s=14,
+            color=colour,
+            label=f"{gait} (alpha, omega grid)",
+        )
+        if off:
+            ax.scatter(
+                [p["speed_m_s"] for p in off],
+                [p["energy_per_m_j"] for p in off],
+                s=14,
+                facecolors="none",
+                edgecolors=colour,
+                label=f"{gait}, steady |p_y| > {MAX_CROSS_TRACK} m",
+            )
+    best = doc["front"]
+    ax.plot(
+        [p["speed_m_s"] for p in best],
+        [p["energy_per_m_j"] for p in best],
+        "k-",
+        lw=1.2,
+        label="front (best J/m at a speed)",
+    )
+    for k, v in enumerate(doc.get("commanded_speeds_m_s", [])):
+        ax.axvline(v, color="grey", ls=":", lw=1, label="commanded speeds" if k == 0 else None)
+    ax.set_yscale("log")
+    ax.set_xlabel("steady along-path speed [m/s]")
+    ax.set_ylabel("steady energy per metre [J/m]")
+    ax.set_title("Sinusoidal gaits with LOS steering (on the path, steady state)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _grid_arg(text: str) -> tuple[float, float, float]:
+    try:
+        lo, hi, step = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected lo:hi:step (got {text!r})") from None
+    if not (math.isfinite(lo + hi + step) and 0 < lo <= hi and step > 0):
+        raise argparse.ArgumentTypeError(f"expected 0 < lo <= hi and step > 0 (got {text!r})")
+    return lo, hi, step
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.gait_sweep", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--gaits", default=",".join(GAITS), help="comma-separated families")
+    parser.add_argument("--alpha-deg", type=_grid_arg, help="lo:hi:step [deg] (15:45:5)")
+    parser.add_argument("--omega-deg-s", type=_grid_arg, help="lo:hi:step [deg/s] (60:180:15)")
+    parser.add_argument("--seconds", type=float, help=f"episode length [s] ({SECONDS:g})")
+    parser.add_argument("--quick", action="store_true", help="a 3 x 3 grid of 30 s episodes")
+    parser.add_argument("--out", default="reports/gait_sweep", help="output folder")
+    args = parser.parse_args(argv)
+    gaits = tuple(g.strip() for g in args.gaits.split(",") if g.strip())
+    unknown = [g for g in gaits if g not in GAITS]
+    if not gaits or unknown:
+        parser.error(f"--gaits must be among {list(GAITS)} (got {args.gaits!r})")
+    defaults = QUICK if args.quick else {"alpha_deg": ALPHA_DEG, "omega_deg_s": OMEGA_DEG_S}
+    alpha = args.alpha_deg or defaults["alpha_deg"]
+    omega = args.omega_deg_s or defaults["omega_deg_s"]
+    seconds = args.seconds if args.seconds is not None else defaults.get("seconds", SECONDS)
+    if not (math.isfinite(seconds) and 1.0 <= seconds <= 3600.0):
+        parser.error(f"--seconds must be in [1, 3600] (got {seconds:g})")
+    points = sweep(gaits, grid(*alpha), grid(*omega), seconds)
+    settings = {
+        "gaits": list(gaits),
+        "alpha_deg": list(alpha),
+        "omega_deg_s": list(omega),
+        "delta_deg": {g: REFERENCE_GAITS[g]["delta_deg"] for g in gaits},
+        "seconds": seconds,
+        "start": "on the path, aligned, at rest, no current",
+        "steering": repr(LOSPolicy(config=SnakeTaskConfig())),
+        "max_cross_track_m": MAX_CROSS_TRACK,
+    }
+    doc = summary(points, settings)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "gait_sweep.json").write_text(json.dumps(doc, indent=1) + "\n")
+    plot(doc, out / "gait_sweep.png")
+    print(f"{len(points)} gaits; front ({len(doc['front'])} gaits):")
+    for p in doc["front"]:
+        print(
+            f"  {p['gait']:7s} alpha {p['alpha_deg']:4.0f} deg  omega {p['omega_deg_s']:4.0f} "
+            f"deg/s  {p['speed_m_s']:.4f} m/s  {p['energy_per_m_j']:6.1f} J/m"
+        )
+    if "commanded_speeds_m_s" in doc:
+        lo, hi = doc["front_speed_range_m_s"]
+        print(f"front speeds {lo:.4f}-{hi:.4f} m/s; commanded speeds {doc['commanded_speeds_m_s']}")
+    print(f"wrote {out / 'gait_sweep.json'} and {out / 'gait_sweep.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

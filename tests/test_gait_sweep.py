@@ -1,0 +1,83 @@
+"""The gait-sweep baseline: LOS over a grid of sinusoidal gaits, the front, its read-out."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from baselines.gait_sweep import (
+    GaitPoint,
+    best_energy_per_metre,
+    front,
+    load_front,
+    main,
+    measure_gait,
+)
+
+
+def _point(speed, jpm, cross=0.01, gait="lateral"):
+    return GaitPoint(gait, 30.0, 120.0, 40.0, speed, jpm, cross, False)
+
+
+def test_front_keeps_the_gaits_no_faster_cheaper_gait_beats_and_that_hold_the_path():
+    points = [
+        _point(0.05, 20.0),
+        _point(0.06, 25.0),  # beaten by the faster, cheaper one below
+        _point(0.07, 24.0),
+        _point(0.10, 40.0),
+        _point(0.12, 30.0, cross=0.05),  # cheaper, but does not hold the path
+        _point(0.15, 60.0, gait="eel"),
+        _point(0.15, 70.0),  # as fast, dearer
+    ]
+    best = front(points)
+    assert [(p.speed_m_s, p.energy_per_m_j) for p in best] == [
+        (0.05, 20.0),
+        (0.07, 24.0),
+        (0.10, 40.0),
+        (0.15, 60.0),
+    ]
+    assert best_energy_per_metre(0.085, best) == pytest.approx(32.0)
+    assert best_energy_per_metre(0.15, best) == pytest.approx(60.0)
+    with pytest.raises(ValueError, match="outside the gait front's range"):
+        best_energy_per_metre(0.2, best)
+
+
+def test_the_reference_gait_measures_like_the_env_episode():
+    """Lateral undulation 30 deg, 120 deg/s with LOS from on the path: ~0.13 m/s, ~51 J/m
+    (docs/tasks.md#gait-modulation), holding the path to about a centimetre."""
+    p = measure_gait("lateral", 30.0, 120.0)
+    assert p.speed_m_s == pytest.approx(0.131, abs=0.005)
+    assert p.energy_per_m_j == pytest.approx(51.0, rel=0.05)
+    assert p.holds_path and p.cross_track_m < 0.02
+
+
+def test_quick_cli_writes_the_grid_the_front_and_the_plane(tmp_path):
+    assert main(["--quick", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "gait_sweep.json").read_text())
+    assert (tmp_path / "gait_sweep.png").stat().st_size > 10_000
+    assert len(doc["points"]) == 2 * 3 * 3
+    best = load_front(tmp_path / "gait_sweep.json")
+    speeds = [p["speed_m_s"] for p in best]
+    energies = [p["energy_per_m_j"] for p in best]
+    assert speeds == sorted(speeds) and energies == sorted(energies)
+    lo, hi = doc["front_speed_range_m_s"]
+    assert (lo, hi) == (speeds[0], speeds[-1])
+    assert all(lo <= v <= hi for v in doc["commanded_speeds_m_s"])
+    # Slower gaits cost less per metre: the slowest gait of the grid is on the front.
+    assert lo == min(p["speed_m_s"] for p in doc["points"] if p["cross_track_m"] <= 0.03)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--alpha-deg", "30:10:5"],
+        ["--omega-deg-s", "fast"],
+        ["--gaits", "crawl"],
+        ["--seconds", "0"],
+    ],
+)
+def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
+    with pytest.raises(SystemExit) as exit_:
+        main([*argv, "--out", str(tmp_path)])
+    assert exit_.value.code == 2
