@@ -214,8 +214,13 @@ def summary(points: list[GaitPoint], settings: dict[str, Any]) -> dict[str, Any]
     return doc
 
 
-def plot(doc: dict[str, Any], path: str | Path) -> None:
-    """The energy-per-metre vs speed plane: every gait, the front, the commanded speeds."""
+def plot(
+    doc: dict[str, Any],
+    path: str | Path,
+    others: dict[str, list[tuple[float, float]]] | None = None,
+) -> None:
+    """The energy-per-metre vs speed plane: every gait, the front, the commanded speeds, and
+    ``others``: label -> (speed [m/s], J/m) points to compare (e.g. a policy's per speed)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -250,6 +255,8 @@ def plot(doc: dict[str, Any], path: str | Path) -> None:
         lw=1.2,
         label="front (best J/m at a speed)",
     )
+    for (label, xy), marker in zip((others or {}).items(), "*^sD", strict=False):
+        ax.scatter(*zip(*xy, strict=True), s=70, marker=marker, color="tab:red", label=label)
     for k, v in enumerate(doc.get("commanded_speeds_m_s", [])):
         ax.axvline(v, color="grey", ls=":", lw=1, label="commanded speeds" if k == 0 else None)
     ax.set_yscale("log")

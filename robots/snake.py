@@ -45,6 +45,15 @@ _CURRENTS = {  # world-frame current [m/s]; the path is the x axis, its left is 
     "oblique-0.06-opposing": (-0.03, -0.05),
 }
 
+# Gait-modulation track (docs/tasks.md#gait-modulation): the three commanded path speeds at
+# 20, 50 and 80 % of the speed range of the gait sweep's front (docs/gait_sweep.json).
+GAIT_TRACK_SPEEDS = (0.045, 0.100, 0.155)  # [m/s]
+_RANDOM_STARTS = {
+    "scenario": None,
+    "start_offset_range": (0.5, 3.0),
+    "start_heading_max_deg": 100.0,
+}
+
 SUITES = {
     # RAM's six trials (docs/snake.md#path-following-trials), each with its gait (a policy
     # then runs with that gait).
@@ -59,15 +68,19 @@ SUITES = {
         [
             (
                 f"random-{k:02d}",
-                {
-                    **_FIXED,
-                    "scenario": None,
-                    "start_offset_range": (0.5, 3.0),
-                    "start_heading_max_deg": 100.0,
-                    "current": (0.0, 0.0),
-                },
+                {**_FIXED, **_RANDOM_STARTS, "current": (0.0, 0.0)},
             )
             for k in range(10)
+        ]
+    ),
+    # Gait modulation: held-out random starts (as "randomized") at each commanded speed.
+    "gait-modulation": numbered(
+        [
+            (
+                f"speed-{v:.3f}",
+                {**_FIXED, **_RANDOM_STARTS, "current": (0.0, 0.0), "commanded_speed": v},
+            )
+            for v in GAIT_TRACK_SPEEDS
         ]
     ),
     # Our extension: cross and oblique currents from a paper start state.

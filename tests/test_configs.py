@@ -42,3 +42,23 @@ def test_pretrained_steering_policy_holds_the_path(tmp_path) -> None:
     for e in episodes:
         assert e["converged"] is True, e["seed"]
         assert e["steady_state_mean_abs_cross_track_m"] < 0.02, e["seed"]
+
+
+def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> None:
+    """The gait-modulation track's agent sets phi_0, omega and alpha over the gait sweep's grid
+    ranges (docs/gait_sweep.json), and trains on commanded speeds that cover the gait suite's
+    three, which are the sweep's (20, 50, 80 % of its front's speed range)."""
+    from robots.snake import GAIT_TRACK_SPEEDS, SUITES
+
+    root = CONFIGS[0].parent.parent
+    kwargs = load_config(root / "configs/snake_gait_ppo.yaml").env.kwargs
+    sweep = json.loads((root / "docs/gait_sweep.json").read_text())
+    assert kwargs["modulate_frequency"] is True and kwargs["modulate_amplitude"] is True
+    assert list(kwargs["alpha_range_deg"]) == sweep["settings"]["alpha_deg"][:2]
+    assert list(kwargs["omega_range_deg_s"]) == sweep["settings"]["omega_deg_s"][:2]
+    assert list(GAIT_TRACK_SPEEDS) == sweep["commanded_speeds_m_s"]
+    lo, hi = kwargs["commanded_speed_range"]
+    assert all(lo <= v <= hi for v in GAIT_TRACK_SPEEDS)
+    assert [s.overrides["commanded_speed"] for s in SUITES["gait-modulation"]] == list(
+        GAIT_TRACK_SPEEDS
+    )

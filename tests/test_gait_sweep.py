@@ -13,6 +13,7 @@ from baselines.gait_sweep import (
     load_front,
     main,
     measure_gait,
+    plot,
 )
 
 
@@ -56,6 +57,8 @@ def test_quick_cli_writes_the_grid_the_front_and_the_plane(tmp_path):
     assert main(["--quick", "--out", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "gait_sweep.json").read_text())
     assert (tmp_path / "gait_sweep.png").stat().st_size > 10_000
+    plot(doc, tmp_path / "with_policy.png", {"a policy": [(0.1, 40.0), (0.15, 50.0)]})
+    assert (tmp_path / "with_policy.png").stat().st_size > 10_000
     assert len(doc["points"]) == 2 * 3 * 3
     best = load_front(tmp_path / "gait_sweep.json")
     speeds = [p["speed_m_s"] for p in best]

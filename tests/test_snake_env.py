@@ -319,6 +319,8 @@ def test_commanded_speed_is_drawn_per_episode_seeded_and_in_range_or_fixed():
     for seed in range(3):
         fixed.reset(seed=seed)
         assert fixed.step(fixed.action_space.sample())[4]["commanded_speed"] == 0.123
+    alone = SnakePathFollowingEnv(commanded_speed=0.05)  # a fixed speed turns it on alone
+    assert "commanded_speed" in alone.observation_layout
 
 
 def test_speed_term_is_the_weighted_error_of_the_filtered_along_path_speed():

@@ -447,9 +447,10 @@ class SnakePathTask(PathTask):
         self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
         action_dim = len(self._nominal)
+        self.speed_commanded = config.speed_commanded  # read every step
         layout, self._observed_columns = config._observation_selection()
         # What measure() computes: the full observation.
-        self._full_obs_dim = observation_layout(n, action_dim, config.speed_commanded).size
+        self._full_obs_dim = observation_layout(n, action_dim, self.speed_commanded).size
         self._setup(config, num_envs, render_mode, action_dim, layout)
         # Commanded path speed v* per robot and the filtered along-path speed (the state of
         # the filter, updated after every step; see course_update).
@@ -463,6 +464,7 @@ class SnakePathTask(PathTask):
         )
         self.max_steps[:] = max(1, round(config.max_episode_seconds / config.control_period))
         self._path = np.array([*self.path.origin, self.path.angle])
+        self._tangent = self.path.tangent
 
     def make_simulator(self, config: SnakeTaskConfig, num_envs: int) -> SnakePhysics:
         """The physics of ``config.physics`` for ``num_envs`` robots."""
@@ -535,8 +537,8 @@ class SnakePathTask(PathTask):
         """With a commanded speed: the filtered along-path speed, an exponential moving
         average of this step's mean along-path speed with the time constant of one gait period
         2 pi / omega (docs/tasks.md#gait-modulation); a straight path has no course to end."""
-        if self.config.speed_commanded:
-            along = self.path.to_frame(self.sim.position)[:, 0]
+        if self.speed_commanded:
+            along = (self.sim.position - self._path[:2]) @ self._tangent
             speed = (along - self._along) / self.control_period
             self._along = along
             gain = -np.expm1(-self.control_period * self.sim.omega / (2.0 * math.pi))
@@ -551,7 +553,7 @@ class SnakePathTask(PathTask):
         sim = self.sim
         position = sim.position
         obs = np.empty((self.num_envs, self._full_obs_dim))
-        if self.config.speed_commanded:  # the last two fields; the kernel clips them
+        if self.speed_commanded:  # the last two fields; the kernel clips them
             obs[:, -2] = self.commanded_speed / VELOCITY_SCALE
             obs[:, -1] = self.filtered_speed / VELOCITY_SCALE
         out = np.empty((self.num_envs, 6))
@@ -594,7 +596,7 @@ class SnakePathTask(PathTask):
             "out_of_band": (-cfg.out_of_band_weight * dt)
             * (np.abs(m["cross"]) > cfg.convergence_band),
         }
-        if cfg.speed_commanded:
+        if self.speed_commanded:
             terms["speed"] = (-cfg.speed_weight * dt) * np.abs(
                 self.filtered_speed - self.commanded_speed
             )
@@ -610,7 +612,7 @@ class SnakePathTask(PathTask):
         columns = {"joint_offset": offset, "omega": self.sim.omega}
         if self.config.modulate_amplitude:
             columns["alpha"] = self.alpha
-        if self.config.speed_commanded:
+        if self.speed_commanded:
             columns["commanded_speed"] = self.commanded_speed
             columns["filtered_path_speed"] = self.filtered_speed
         if self.fluid is not None:

@@ -1,0 +1,56 @@
+# Gait-modulation track (issue 11; docs/tasks.md#gait-modulation): PPO sets the joint offset
+# phi_0, the frequency omega and the amplitude alpha of lateral undulation (delta 40 deg) to hold
+# a commanded path speed v* (drawn per episode in 0.04-0.16 m/s, observed) with the least energy
+# while it follows the path from random starts. The classical answer is the best sinusoidal gait
+# for v* with LOS steering: python -m baselines.gait_sweep (front in docs/gait_sweep.json: best
+# 21.7, 40.3, 57.1 J/m at 0.045, 0.100, 0.155 m/s).
+# Evaluate (held-out random starts at the three commanded speeds, 20 episodes each):
+#   .venv/bin/python evaluate.py --run runs/snake_gait_ppo/latest --suite gait-modulation \
+#       --episodes 20
+# and read per speed speed_error_frac, steady_state_mean_abs_cross_track_m and
+# steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
+# Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the
+# front's (<= 19.5, 36.3, 51.4 J/m).
+# STATUS: pipeline only. A 100k-step smoke run (seed 0) is in the gait-track branch's report;
+# the full training and seeds are still to be run.
+experiment:
+  name: snake_gait_ppo
+  seed: 0
+env:
+  id: SnakePathFollowing-v0
+  kwargs:
+    gait: lateral                      # RAM (17) with g = 1; delta stays at 40 deg
+    action_mode: gait
+    phi0_max_deg: 30.0                 # LOS's saturation
+    modulate_frequency: true
+    omega_range_deg_s: [60.0, 180.0]   # the gait sweep's omega grid
+    modulate_amplitude: true           # needed below 0.072 m/s (alpha 30 at omega 60)
+    alpha_range_deg: [15.0, 45.0]      # the gait sweep's alpha grid
+    commanded_speed_range: [0.04, 0.16]  # m/s, covers the three evaluation speeds
+    max_episode_seconds: 60.0
+    start_offset_range: [0.5, 3.0]     # m, random side: the gait suite's start distribution
+    start_heading_max_deg: 100.0
+    progress_weight: 0.0               # the speed term replaces it (progress pays going fast)
+    speed_weight: 50.0                 # 1 cm/s of speed error costs 0.5 per second
+    cross_track_weight: 10.0           # as the steering track: hold the path
+    energy_weight: 0.1                 # 10 % of 40 J/m at 0.1 m/s is 0.04 per second
+  n_envs: 64
+  vectorization: native
+  normalize:
+    observation: true
+    reward: true
+algo:
+  name: ppo
+  net_arch: [64, 64]
+  ppo:
+    n_steps: 32                        # 64 x 32 = 2048 samples per update
+    batch_size: 512
+    n_epochs: 10
+    learning_rate: 1.0e-3
+    gamma: 0.99
+train:
+  total_timesteps: 300000
+  checkpoint_interval: 100000
+  eval_interval: 1000000               # no periodic evaluation (the end-of-run one still runs):
+  eval_scenarios: [lateral-parallel-1.8]  # evaluate.py --suite gait-modulation is the measure
+  device: cpu
