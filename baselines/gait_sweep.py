@@ -49,12 +49,13 @@ from envs.common.metrics import (
 )
 from envs.snake.env import SnakePathFollowingEnv
 from envs.snake.gait import REFERENCE_GAITS
-from envs.snake.task import SnakeTaskConfig
+from envs.snake.task import SnakeTaskConfig, gait_action_indices, observation_layout
 
 GAITS = ("lateral", "eel")
 ALPHA_DEG = (15.0, 45.0, 5.0)  # lo, hi, step: the config's alpha_range_deg
 OMEGA_DEG_S = (60.0, 180.0, 15.0)  # the config's (and the env's default) omega_range_deg_s
 QUICK = {"alpha_deg": (20.0, 40.0, 10.0), "omega_deg_s": (60.0, 180.0, 60.0), "seconds": 30.0}
+SHIPPED_SWEEP = Path(__file__).resolve().parents[1] / "docs" / "gait_sweep.json"
 SECONDS = 60.0  # [s] per episode: the steady window is its last 30 s
 MAX_CROSS_TRACK = 0.03  # [m]: steady mean abs(p_y) of a gait that holds the path
 # Commanded speeds of the track: at these fractions of the front's speed range.
@@ -268,6 +269,96 @@ def plot(
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def gait_for_speed(
+    speed: float, points: list[dict] | list[GaitPoint], gait: str
+) -> tuple[float, float, float]:
+    """The sweep's cheapest gait of family ``gait`` at path speed ``speed`` [m/s]:
+    ``(alpha_deg, omega_deg_s, energy_per_m_j)``. Along each line of the grid (fixed alpha,
+    omega varying, and fixed omega, alpha varying; gaits that hold the path) alpha, omega and
+    J/m are interpolated linearly between neighbouring gaits whose speeds bracket ``speed``
+    (rising along the line); the least J/m wins. ValueError if no line reaches ``speed``."""
+    rows = [p if isinstance(p, dict) else asdict(p) for p in points]
+    rows = [
+        r
+        for r in rows
+        if r["gait"] == gait
+        and not r["diverged"]
+        and r["cross_track_m"] <= MAX_CROSS_TRACK
+        and r["energy_per_m_j"] is not None
+    ]
+    best: tuple[float, float, float] | None = None
+    keys = ("alpha_deg", "omega_deg_s", "energy_per_m_j")
+    for fixed, varying in (("alpha_deg", "omega_deg_s"), ("omega_deg_s", "alpha_deg")):
+        for value in sorted({r[fixed] for r in rows}):
+            line = sorted((r for r in rows if r[fixed] == value), key=lambda r: r[varying])
+            for a, b in zip(line, line[1:], strict=False):
+                v0, v1 = a["speed_m_s"], b["speed_m_s"]
+                if not v0 <= speed <= v1 or v1 <= v0:
+                    continue
+                f = (speed - v0) / (v1 - v0)
+                alpha, omega, jpm = (a[k] + f * (b[k] - a[k]) for k in keys)
+                if best is None or jpm < best[2]:
+                    best = (alpha, omega, jpm)
+    if best is None:
+        raise ValueError(f"no {gait} gait of the sweep reaches {speed:g} m/s")
+    return best
+
+
+class SweepGaitLOS:
+    """The classical answer as a policy: LOS steering (baselines/los.py, paper gains) with the
+    sweep's cheapest gait for the episode's commanded speed (:func:`gait_for_speed`, the env's
+    gait family), read from the observation (``commanded_speed``) and held open loop.
+
+    The env must carry a commanded speed and modulate omega and alpha
+    (``modulate_frequency``, ``modulate_amplitude``), with the chosen gait inside its
+    ``omega_range_deg_s`` and ``alpha_range_deg`` (as ``configs/snake_gait_ppo.yaml``)."""
+
+    def __init__(self, env=None, sweep: str | Path = SHIPPED_SWEEP, config=None) -> None:
+        config = config if config is not None else env.unwrapped.config
+        if not (config.speed_commanded and config.modulate_frequency and config.modulate_amplitude):
+            raise ValueError(
+                "SweepGaitLOS needs an env with a commanded speed, modulate_frequency and "
+                "modulate_amplitude (e.g. configs/snake_gait_ppo.yaml)"
+            )
+        self.los = LOSPolicy(env, config=config)
+        self.config = config
+        self.points = json.loads(Path(sweep).read_text())["points"]
+        self.layout = observation_layout(
+            config.snake_params().n, len(self.los.nominal_action), commanded_speed=True
+        )
+        self.omega_index, self.alpha_index = gait_action_indices(config)
+        self._gaits: dict[float, tuple[float, float]] = {}
+
+    def reset(self) -> None:
+        self.los.reset()
+
+    def _gait_action(self, speed: float) -> tuple[float, float]:
+        """(omega action, alpha action) of the gait for ``speed``, cached per speed."""
+        if speed not in self._gaits:
+            alpha, omega, _ = gait_for_speed(speed, self.points, self.config.gait_kind)
+            actions = []
+            for value, (lo, hi), name in (
+                (omega, self.config.omega_range_deg_s, "omega_range_deg_s"),
+                (alpha, self.config.alpha_range_deg, "alpha_range_deg"),
+            ):
+                if not lo - 1e-9 <= value <= hi + 1e-9:
+                    raise ValueError(f"the sweep's gait for {speed:g} m/s is outside {name}")
+                actions.append((value - 0.5 * (hi + lo)) / (0.5 * (hi - lo)))
+            self._gaits[speed] = (actions[0], actions[1])
+        return self._gaits[speed]
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = np.atleast_2d(np.asarray(observation, dtype=float))
+        action = np.atleast_2d(self.los.act(obs)).copy()
+        speeds = self.layout.value(obs, "commanded_speed")[:, 0]
+        for row, speed in zip(action, speeds, strict=True):
+            row[self.omega_index], row[self.alpha_index] = self._gait_action(float(speed))
+        return action[0] if np.ndim(observation) == 1 else action
+
+    def __repr__(self) -> str:
+        return f"{self.los!r} + the gait sweep's gait for v*"
 
 
 def _grid_arg(text: str) -> tuple[float, float, float]:

@@ -6,7 +6,9 @@
 # 21.7, 40.3, 57.1 J/m at 0.045, 0.100, 0.155 m/s).
 # Evaluate (held-out random starts at the three commanded speeds, 20 episodes each):
 #   .venv/bin/python evaluate.py --run runs/snake_gait_ppo/latest --suite gait-modulation \
-#       --episodes 20
+#       --episodes 20 [--baseline los-sweep]
+# (los-sweep: LOS with the sweep's cheapest gait for v*, the classical answer on the same starts;
+# 5 episodes per speed: speed within 0.5 %, steady 21.7, 39.8, 57.0 J/m, docs/controllers.md)
 # and read per speed speed_error_frac, steady_state_mean_abs_cross_track_m and
 # steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
 # Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the

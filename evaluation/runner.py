@@ -93,7 +93,12 @@ def run_suite(
                 env = gym.make(env_id, render_mode="rgb_array" if record else None, **kwargs)
             except (TypeError, ValueError) as exc:  # env arguments the env does not accept
                 raise EvaluationError(f"scenario {scenario.name}: {exc}") from None
-            policy = controller.make_policy(env)
+            try:
+                policy = controller.make_policy(env)
+            except ValueError as exc:  # a controller that cannot drive this env
+                raise EvaluationError(
+                    f"scenario {scenario.name}: {controller.name}: {exc}"
+                ) from None
             runs = []
             for j, s in enumerate(seeds):
                 if stop is not None:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from baselines.gait_sweep import SweepGaitLOS
 from baselines.los import LOSPolicy
 from envs.snake.env import SnakePathFollowingVecEnv
 from envs.snake.scenarios import PAPER_SCENARIOS
@@ -142,6 +143,12 @@ ROBOT = Robot(
             lambda env: LOSPolicy(env, integral=True),
             "integral LOS (baselines/los.py)",
             stateful=True,
+        ),
+        Baseline(
+            "los-sweep",
+            SweepGaitLOS,
+            "LOS with the gait sweep's cheapest gait for the commanded speed "
+            "(baselines/gait_sweep.py; gait-modulation envs only)",
         ),
     ),
     training_scenarios=tuple(PAPER_SCENARIOS),

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import json
 
+import gymnasium as gym
 import pytest
 
+from agents.rollout import rollout
 from baselines.gait_sweep import (
+    SHIPPED_SWEEP,
     GaitPoint,
+    SweepGaitLOS,
     best_energy_per_metre,
     front,
+    gait_for_speed,
     load_front,
     main,
     measure_gait,
@@ -84,3 +89,42 @@ def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
     with pytest.raises(SystemExit) as exit_:
         main([*argv, "--out", str(tmp_path)])
     assert exit_.value.code == 2
+
+
+GAIT_TRACK = {
+    "gait": "lateral",
+    "modulate_frequency": True,
+    "modulate_amplitude": True,
+    "omega_range_deg_s": (60.0, 180.0),
+    "alpha_range_deg": (15.0, 45.0),
+}
+
+
+def test_the_shipped_sweeps_gait_for_a_speed_costs_what_the_front_says():
+    doc = json.loads(SHIPPED_SWEEP.read_text())
+    for v in doc["commanded_speeds_m_s"]:
+        alpha, omega, jpm = gait_for_speed(v, doc["points"], "lateral")
+        assert 15.0 <= alpha <= 45.0 and 60.0 <= omega <= 180.0
+        assert jpm == pytest.approx(best_energy_per_metre(v, doc["front"]), rel=0.03)
+    with pytest.raises(ValueError, match="reaches"):
+        gait_for_speed(0.5, doc["points"], "lateral")
+
+
+def test_sweep_gait_los_holds_the_commanded_speed_at_the_fronts_cost():
+    """The classical answer as a policy: from on the path at 0.1 m/s it swims within 2 % of
+    v* for what the front predicts (interpolated gait measured again: within 3 %)."""
+    env = gym.make(
+        "SnakePathFollowing-v0",
+        **GAIT_TRACK,
+        commanded_speed=0.1,
+        start_offset_range=(0.0, 0.0),
+        start_heading_max_deg=0.0,
+        max_episode_seconds=60.0,
+    )
+    m = rollout(env, SweepGaitLOS(env), seed=0).metrics
+    assert abs(m["speed_error_frac"]) < 0.02
+    front_jpm = best_energy_per_metre(0.1, load_front(SHIPPED_SWEEP))
+    assert m["steady_state_energy_per_m_j"] == pytest.approx(front_jpm, rel=0.03)
+    assert m["steady_state_mean_abs_cross_track_m"] < 0.02
+    with pytest.raises(ValueError, match="needs an env with a commanded speed"):
+        SweepGaitLOS(gym.make("SnakePathFollowing-v0", modulate_frequency=True))
