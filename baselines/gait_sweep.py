@@ -49,7 +49,7 @@ from envs.common.metrics import (
 )
 from envs.snake.env import SnakePathFollowingEnv
 from envs.snake.gait import REFERENCE_GAITS
-from envs.snake.task import SnakeTaskConfig, gait_action_indices, observation_layout
+from envs.snake.task import SnakeTaskConfig, gait_action_indices
 
 GAITS = ("lateral", "eel")
 ALPHA_DEG = (15.0, 45.0, 5.0)  # lo, hi, step: the config's alpha_range_deg
@@ -325,9 +325,9 @@ class SweepGaitLOS:
         self.los = LOSPolicy(env, config=config)
         self.config = config
         self.points = json.loads(Path(sweep).read_text())["points"]
-        self.layout = observation_layout(
-            config.snake_params().n, len(self.los.nominal_action), commanded_speed=True
-        )
+        self.layout = config.observation_layout()
+        if "commanded_speed" not in self.layout:
+            raise ValueError("SweepGaitLOS reads the observation field commanded_speed")
         self.omega_index, self.alpha_index = gait_action_indices(config)
         self._gaits: dict[float, tuple[float, float]] = {}
 
