@@ -13,8 +13,13 @@
 # steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
 # Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the
 # front's (<= 19.5, 36.3, 51.4 J/m).
-# STATUS: pipeline only. A 100k-step smoke run (seed 0) is in the gait-track branch's report;
-# the full training and seeds are still to be run.
+# STATUS: pipeline only, NOT trained to the target. Smoke run, seed 0, 100k steps (21 s at
+# 4.7k steps/s): on the gait-modulation suite (--episodes 3, --max-seconds 60) the mean
+# abs(speed_error_frac) fell from 0.55 (26k steps) to 0.32 (100k), but the policy does not yet
+# reach the path (steady mean |p_y| 0.3-1.3 m, 0/15 converged at 120 s) and spends 135-157 J/m.
+# The steering track needed 300k steps to follow the path; full runs and seeds are to be done.
+# env.residual: los-sweep (the agent corrects the classical answer) runs too; at 100k steps
+# with the default residual_scale 0.5 its corrections still push the robot ~0.5 m off the path.
 experiment:
   name: snake_gait_ppo
   seed: 0
