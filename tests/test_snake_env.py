@@ -207,6 +207,24 @@ def test_out_of_band_term_prices_the_time_outside_the_convergence_band():
         np.testing.assert_allclose(terms, np.where(outside, -weight * 0.1, 0.0))
 
 
+def test_on_path_term_is_a_gaussian_bonus_in_the_cross_track_error():
+    """``on_path_weight`` adds w * dt * exp(-(p_y / on_path_width)^2); 0 by default."""
+    for weight in (0.0, 3.0):
+        env = gym.make(
+            "SnakePathFollowing-v0",
+            scenario="lateral-toward-1.9",
+            on_path_weight=weight,
+            on_path_width=1.5,
+        )
+        env.reset(seed=0)
+        for _ in range(5):
+            info = env.step(np.zeros(1))[4]
+            expected = weight * 0.1 * np.exp(-((info["cross_track_error"] / 1.5) ** 2))
+            assert info["reward_terms"]["on_path"] == pytest.approx(expected)
+            assert weight == 0.0 or 0.0 < expected < weight * 0.1
+        env.close()
+
+
 def test_action_rate_term_prices_the_change_of_action():
     """``action_rate_weight`` adds -w * dt * sum((a_t - a_{t-1})^2); it is 0 by default."""
     steps = [np.array([0.5, 0.0]), np.array([-0.5, 0.2]), np.array([-0.5, 0.2])]

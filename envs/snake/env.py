@@ -65,6 +65,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J] | ``energy_weight`` (0.02) |
     | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action [s] | ``action_rate_weight`` (0) |
     | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
+    | ``on_path`` | +exp(-(p_y / ``on_path_width``)^2) * control_period [s] (width 0.05 m): a bonus that is steep within centimetres of the path, where the linear ``cross_track`` term gives a policy little to resolve | ``on_path_weight`` (0) |
     | ``speed`` (with a command only) | -abs(v_f - v*) * control_period [m], v_f the filtered along-path speed | ``speed_weight`` (20) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
 

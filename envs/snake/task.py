@@ -107,6 +107,8 @@ class SnakeTaskConfig:
     energy_weight: float = 0.02
     action_rate_weight: float = 0.0  # per (change of the normalized action)^2 per second
     out_of_band_weight: float = 0.0  # per second outside the convergence band
+    on_path_weight: float = 0.0  # per second, times exp(-(p_y / on_path_width)^2)
+    on_path_width: float = 0.05  # [m]
     speed_weight: float = 20.0  # per (m/s) of abs(v_along - v*) per second; with a command only
     divergence_penalty: float = 10.0
 
@@ -164,7 +166,13 @@ class SnakeTaskConfig:
         check_number(
             "commanded_speed", self.commanded_speed, 0.0, MAX_SPEED, strict_low=True, optional=True
         )
-        positive = ("corridor_half_width", "max_speed", "max_link_rate", "convergence_band")
+        positive = (
+            "corridor_half_width",
+            "max_speed",
+            "max_link_rate",
+            "convergence_band",
+            "on_path_width",
+        )
         require_numbers(self, positive, 0.0, strict=True)
         weights = (
             "progress_weight",
@@ -173,6 +181,7 @@ class SnakeTaskConfig:
             "energy_weight",
             "action_rate_weight",
             "out_of_band_weight",
+            "on_path_weight",
             "speed_weight",
             "divergence_penalty",
             "random_current_max",
@@ -595,6 +604,8 @@ class SnakePathTask(PathTask):
             * np.add.reduce(self.action_change * self.action_change, axis=1),
             "out_of_band": (-cfg.out_of_band_weight * dt)
             * (np.abs(m["cross"]) > cfg.convergence_band),
+            "on_path": (cfg.on_path_weight * dt)
+            * np.exp(-np.square(m["cross"] * (1.0 / cfg.on_path_width))),
         }
         if self.speed_commanded:
             terms["speed"] = (-cfg.speed_weight * dt) * np.abs(
