@@ -182,13 +182,26 @@ def _check_same_episodes(documents: list[dict[str, Any]], sources: list[Path]) -
 
 
 def aggregate(
-    sources: list[Path], subject: str, targets: list[Target], metrics: tuple[str, ...]
+    sources: list[Path],
+    subject: str,
+    targets: list[Target],
+    metrics: tuple[str, ...],
+    references: tuple[Path, ...] = (),
 ) -> dict[str, Any]:
     """The across-seeds document: per metric the subject's per-seed values, their mean and
-    interval, every baseline's value; per target the ratio or value, interval and verdict."""
+    interval, every baseline's value; per target the ratio or value, interval and verdict.
+
+    ``references``: further evaluations of the same episodes (e.g. ``evaluate.py --controller
+    los --gains FILE``) whose controllers join the baselines.
+    """
     documents = [_read(s) for s in sources]
-    _check_same_episodes(documents, sources)
-    controllers = [c for c in documents[0]["results"] if c != subject]
+    extra = [_read(r) for r in references]
+    _check_same_episodes([*documents, *extra], [*sources, *references])
+    baseline_documents = {c: documents[0] for c in documents[0]["results"] if c != subject}
+    for document in extra:
+        for c in document["results"]:
+            baseline_documents.setdefault(c, document)
+    controllers = list(baseline_documents)
     wanted = list(dict.fromkeys([*metrics, *(t.metric for t in targets)]))
     out: dict[str, Any] = {
         "subject": subject,
@@ -213,7 +226,7 @@ def aggregate(
                 "ci95": interval,
                 "baselines": {
                     c: seed_statistic(
-                        [e.get(metric) for e in _episodes(documents[0], c)], statistic
+                        [e.get(metric) for e in _episodes(baseline_documents[c], c)], statistic
                     )
                     for c in controllers
                 },
@@ -294,11 +307,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("evaluations", nargs="+", type=Path, help="evaluate.py --out folders")
     parser.add_argument("--targets", type=Path, help="targets YAML file (module docstring)")
     parser.add_argument("--subject", help="controller the claims are about (default: policy)")
+    parser.add_argument(
+        "--reference",
+        type=Path,
+        action="append",
+        default=[],
+        help="a further evaluation of the same episodes whose controllers join the baselines "
+        "(e.g. evaluate.py --controller los --gains FILE); repeatable",
+    )
     parser.add_argument("--out", type=Path, help="folder for seeds.md and seeds.json")
     args = parser.parse_args(argv)
     try:
         subject, targets = load_targets(args.targets) if args.targets else ("policy", [])
-        document = aggregate(args.evaluations, args.subject or subject, targets, DEFAULT_METRICS)
+        document = aggregate(
+            args.evaluations,
+            args.subject or subject,
+            targets,
+            DEFAULT_METRICS,
+            tuple(args.reference),
+        )
     except EvaluationError as exc:
         print(f"python -m evaluation.seeds: error: {exc}", file=sys.stderr)
         return 2

@@ -64,6 +64,23 @@ def test_ratios_to_the_baseline_are_averaged_over_seeds_with_a_t_interval(tmp_pa
     assert energy["mean"] == 62.0 and energy["baselines"] == {"los": 60.0}
 
 
+def test_a_reference_evaluation_adds_its_controllers_as_baselines(tmp_path):
+    documents = [_document([10.0, 12.0], [20.0, 22.0], 60.0) for _ in range(2)]
+    reference = _document([15.0, 17.0], [20.0, 22.0], 50.0)
+    reference["results"] = {"los-tuned": reference["results"]["policy"], **reference["results"]}
+    del reference["results"]["policy"]
+    (tmp_path / "ref").mkdir()
+    (ref,) = _write(tmp_path / "ref", [reference])
+    target = Target("convergence_time_s", "median", 1.0, at_most=True, relative_to="los-tuned")
+    out = aggregate(_write(tmp_path, documents), "policy", [target], (), (ref,))
+    assert out["metrics"]["median convergence_time_s"]["baselines"] == {
+        "los": 21.0,
+        "los-tuned": 16.0,
+    }
+    assert out["targets"][0]["per_seed"] == pytest.approx([11.0 / 16.0] * 2)
+    assert out["targets"][0]["verdict"] == "met"  # identical seeds: a zero-width interval
+
+
 @pytest.mark.parametrize(
     ("interval", "at_most", "expected"),
     [
