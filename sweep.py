@@ -6,6 +6,10 @@
     python sweep.py --config configs/snake_ppo.yaml --study los-gains --kind gains \\
         --space gains.yaml --trials 50 --seeds 8 \\
         --metric mean_abs_cross_track_m --direction minimize
+    python sweep.py --config configs/snake_steer_ppo.yaml --study los-steer --kind gains \
+        --space gains.yaml --trials 80 --seeds 20 --metric convergence_time_s \
+        --direction minimize --statistic median --missing 120 \
+        --limit steady_state_mean_abs_cross_track_m=0.02 --penalty 100
     python sweep.py --study smoke-seeds --summary
 
 The study lives in ``--storage`` (default: the SQLite file ``<runs>/<study>/study.db``); the
@@ -18,6 +22,7 @@ input (one line on stderr).
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import subprocess
@@ -30,6 +35,7 @@ from sweeps import SweepError
 DEFAULT_SEEDS = {"seeds": 5, "hyperparameters": 1, "gains": 5}
 DEFAULT_TRIALS = 20
 DEFAULT_METRIC = "mean_return"
+STATISTICS = ("mean", "median")  # gains: of the metric over a trial's episodes
 
 
 class _Parser(argparse.ArgumentParser):
@@ -79,6 +85,34 @@ def _parser() -> argparse.ArgumentParser:
         "required for any other metric)",
     )
     p.add_argument("--controller", help="gains: los, ilos or lqr (default: the env's baseline)")
+    p.add_argument(
+        "--statistic",
+        default="mean",
+        help="gains: mean or median of the metric over a trial's episodes (default mean)",
+    )
+    p.add_argument(
+        "--missing",
+        type=float,
+        metavar="VALUE",
+        help="gains: the metric of an episode that has none, e.g. the convergence time of one "
+        "that never converged (default: such episodes are left out)",
+    )
+    p.add_argument(
+        "--limit",
+        dest="limits",
+        action="append",
+        default=[],
+        metavar="METRIC=MAX",
+        help="gains: an upper limit of a metric's mean over the episodes, enforced by "
+        "--penalty (repeatable)",
+    )
+    p.add_argument(
+        "--penalty",
+        type=float,
+        default=0.0,
+        help="gains: added to the objective per unit of relative excess over a --limit "
+        "(penalty * (mean / MAX - 1)); default 0",
+    )
     p.add_argument("--no-pruning", action="store_true", help="searches: never prune a trial")
     p.add_argument(
         "--storage", help="study database URL (default sqlite:///<runs>/<study>/study.db)"
@@ -129,6 +163,39 @@ def _check_flags(args: argparse.Namespace) -> None:
         raise SweepError(f"--metric {args.metric} needs --direction maximize or minimize")
     if args.direction not in (None, "maximize", "minimize"):
         raise SweepError(f"--direction {args.direction}: choose maximize or minimize")
+    gains_flags = {
+        "--statistic": args.statistic != "mean",
+        "--missing": args.missing is not None,
+        "--limit": bool(args.limits),
+        "--penalty": args.penalty != 0.0,
+    }
+    for flag, given in gains_flags.items():
+        if given and args.kind != "gains":
+            raise SweepError(f"{flag} is for --kind gains")
+    if args.statistic not in STATISTICS:
+        raise SweepError(f"--statistic {args.statistic}: choose one of {list(STATISTICS)}")
+    if not (math.isfinite(args.penalty) and args.penalty >= 0):
+        raise SweepError(f"--penalty {args.penalty}: must be a finite number >= 0")
+    if args.missing is not None and not math.isfinite(args.missing):
+        raise SweepError(f"--missing {args.missing}: must be a finite number")
+    if args.limits and args.penalty == 0.0:
+        raise SweepError("--limit needs --penalty W > 0 (the weight that enforces it)")
+    _limits(args.limits)
+
+
+def _limits(texts: list[str]) -> dict[str, float]:
+    """``--limit METRIC=MAX`` flags as a dict (MAX a finite number > 0)."""
+    limits = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        try:
+            limit = float(value)
+        except ValueError:
+            limit = math.nan
+        if not sep or not name or not (math.isfinite(limit) and limit > 0):
+            raise SweepError(f"--limit {text}: expected METRIC=MAX with MAX a number > 0")
+        limits[name] = limit
+    return limits
 
 
 def _definition(args: argparse.Namespace):
@@ -149,6 +216,10 @@ def _definition(args: argparse.Namespace):
         trials=seeds if args.kind == "seeds" else args.trials or DEFAULT_TRIALS,
         space=space_to_data(space),
         pruning=not args.no_pruning,
+        statistic=args.statistic,
+        missing=args.missing,
+        limits=_limits(args.limits),
+        penalty=args.penalty,
     )
     if args.kind == "hyperparameters":
         for param in space:

@@ -7,7 +7,7 @@
       algo.ppo.gamma: [0.98, 0.99, 0.995]          # a list is shorthand for categorical
 
 For a hyperparameter study a name is a ``--set`` path of the config; for a gains study it is a
-gain of the controller (:mod:`sweeps.gains`). Types and keys: ``float``/``int`` take ``low``,
+gain of the controller (:mod:`baselines.gains`). Types and keys: ``float``/``int`` take ``low``,
 ``high`` (low < high), optional ``log`` (low > 0) and ``step``; ``categorical`` takes
 ``choices``. Choices that are not plain scalars (lists such as ``net_arch``) are stored in the
 study as their YAML text and turned back into values when a trial uses them.

@@ -49,6 +49,11 @@ class StudyDefinition:
     controller: str | None = None  # gains kind: los, ilos or lqr
     pruning: bool = True
     first_trial: dict[str, Any] = field(default_factory=dict)  # fixed params of trial 0
+    # gains kind, the objective over the trial's episodes (sweeps.trials.gains_objective):
+    statistic: str = "mean"  # "mean" or "median" of the metric over the episodes
+    missing: float | None = None  # the metric of an episode without one (None: left out)
+    limits: dict[str, float] = field(default_factory=dict)  # metric -> max of its mean
+    penalty: float = 0.0  # added per unit of relative excess over a limit
 
     def first_difference(self, other: StudyDefinition) -> str | None:
         """The first field (dotted path) where ``other`` differs, or None."""

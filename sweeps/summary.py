@@ -1,6 +1,7 @@
 """A study's results, from its database and its run folders: ``sweep.py --study NAME --summary``.
 
-Writes ``<runs>/<study>/summary.json``, ``summary.md`` and ``curves.png``:
+Writes ``<runs>/<study>/summary.json``, ``summary.md``, ``curves.png`` and, for a gains
+study, ``gains.json`` (the best gains, the file ``evaluate.py --gains`` reads):
 
 * trial counts by state; the best trials (value, parameters, the metric's mean and 95 %
   confidence interval over the trial's seeds);
@@ -27,7 +28,9 @@ from optuna.trial import FrozenTrial, TrialState
 from scipy import stats
 
 from sweeps.study import StudyDefinition
+from sweeps.trials import episode_seeds
 
+GAINS_FILE = "gains.json"  # gains studies: the best gains (evaluate.py --gains)
 BEST_SHOWN = 5  # best trials listed
 CURVES_SHOWN = 3  # best trials drawn (searches)
 MIN_TRIALS_FOR_IMPORTANCE = 2
@@ -138,6 +141,51 @@ def _plot(path: Path, definition: StudyDefinition, study: optuna.Study, bands: d
     plt.close(fig)
 
 
+def gains_document(study: optuna.Study, definition: StudyDefinition) -> dict[str, Any]:
+    """The best trial's gains as ``evaluate.py --gains FILE`` reads them (docs/controllers.md),
+    with what produced them: the study, its objective, env and budget."""
+    best = ranked(study, definition.direction)[0]
+    return {
+        "controller": definition.controller,
+        "gains": best.params,
+        "study": study.study_name,
+        "objective": objective_of(definition),
+        "value": best.value,
+        "trial": best.number,
+        "env": definition.config["env"],
+        "budget": {
+            "trials": definition.trials,
+            "episodes_per_trial": len(definition.seeds),
+            "sampler": "TPE",
+        },
+        "episode_seeds": episode_seeds(definition),
+    }
+
+
+def objective_of(definition: StudyDefinition) -> dict[str, Any]:
+    """The objective as the summary states it (gains studies: statistic, missing, limits)."""
+    out: dict[str, Any] = {"metric": definition.metric, "direction": definition.direction}
+    if definition.kind == "gains":
+        out |= {
+            "statistic": definition.statistic,
+            "missing": definition.missing,
+            "limits": definition.limits,
+            "penalty": definition.penalty,
+        }
+    return out
+
+
+def describe_objective(obj: dict[str, Any]) -> str:
+    """One sentence: what the study optimized."""
+    text = f"{obj['direction']} the {obj.get('statistic', 'mean')} of `{obj['metric']}`"
+    if obj.get("missing") is not None:
+        text += f" (an episode without one counts {obj['missing']:g})"
+    if obj.get("limits"):
+        limits = ", ".join(f"mean `{k}` <= {v:g}" for k, v in obj["limits"].items())
+        text += f", penalized {obj['penalty']:g} per unit of relative excess over {limits}"
+    return text
+
+
 def summarize(study: optuna.Study, definition: StudyDefinition, out_dir: Path) -> dict[str, Any]:
     """Compute the summary, write ``summary.json``, ``summary.md``, ``curves.png``; return it."""
     trials = study.get_trials(deepcopy=False)
@@ -155,7 +203,7 @@ def summarize(study: optuna.Study, definition: StudyDefinition, out_dir: Path) -
     summary = {
         "study": study.study_name,
         "kind": definition.kind,
-        "objective": {"metric": definition.metric, "direction": definition.direction},
+        "objective": objective_of(definition),
         "trials": counts,
         "best_trials": [
             {
@@ -183,6 +231,8 @@ def summarize(study: optuna.Study, definition: StudyDefinition, out_dir: Path) -
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out_dir / "summary.md").write_text(render_markdown(summary))
+    if definition.kind == "gains" and best:
+        (out_dir / GAINS_FILE).write_text(json.dumps(gains_document(study, definition), indent=2))
     _plot(out_dir / "curves.png", definition, study, bands)
     return summary
 
@@ -199,7 +249,7 @@ def render_markdown(summary: dict[str, Any]) -> str:
     lines = [
         f"# Study {summary['study']} ({summary['kind']})",
         "",
-        f"Objective: {obj['direction']} `{obj['metric']}`. Trials: "
+        f"Objective: {describe_objective(obj)}. Trials: "
         + ", ".join(f"{n} {s}" for s, n in summary["trials"].items() if n),
         "",
         "## Best trials",

@@ -13,8 +13,11 @@ a trial's k-th seed is compared with the other trials' k-th seeds at the same tr
 
 Gains trials run one episode per seed of the config's env (``env.id``, ``env.kwargs``: the
 training distribution) from ``reset(seed=experiment.seed + 20_000 + k)`` (the same episodes for
-every trial), and report the running mean after each episode. Their metrics are those of the
-training's periodic evaluation: ``mean_return`` and the env's episode metrics.
+every trial, all below the evaluation's held-out seeds ``robots.base.HELD_OUT_SEED``), and
+report the running objective after each episode. Their metrics are those of the training's
+periodic evaluation: ``mean_return`` and the env's episode metrics. The objective
+(:func:`gains_objective`) is the mean or median of the metric over the episodes, an episode
+without a value counting as ``missing``, plus a penalty for every limit a metric's mean exceeds.
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ from stable_baselines3.common.logger import KVWriter
 
 from agents.config import ConfigError, dump_config, load_config, validate
 from agents.rollout import rollout
+from baselines.gains import GAINS, make_policy, policy_gains
 from envs.common.metrics import scalar_means
+from robots.base import HELD_OUT_SEED
 from sweeps import SweepError
-from sweeps.gains import GAINS, make_policy, policy_gains
 from sweeps.space import space_from_data, yaml_text
 from sweeps.study import StudyDefinition
 
@@ -152,6 +156,29 @@ def episode_seeds(definition: StudyDefinition) -> list[int]:
     return [GAINS_SEED_OFFSET + s for s in definition.seeds]
 
 
+def gains_objective(definition: StudyDefinition, episodes: list) -> float:
+    """The objective of a gains trial's ``episodes``:
+
+        statistic_k(m_k) +- penalty * sum_c max(0, mean_k(c_k) / limit_c - 1)
+
+    ``m_k``: the metric of episode k (``missing`` where it has none, e.g. the convergence time
+    of an episode that never converged; left out when ``missing`` is None); ``statistic``: mean
+    or median; ``c``: the metrics with a limit (upper bounds of their means). The penalty is
+    added when minimizing, subtracted when maximizing.
+    """
+    d = definition
+    per_episode = [episodes_metrics([e]) for e in episodes]
+    values = [m.get(d.metric, d.missing) for m in per_episode]
+    values = [v for v in values if v is not None]
+    if not values:  # no episode has the metric: name the metrics there are
+        _metric(episodes_metrics(episodes), d.metric)
+    value = float(np.median(values) if d.statistic == "median" else np.mean(values))
+    means = episodes_metrics(episodes)
+    excess = sum(max(0.0, _metric(means, c) / limit - 1.0) for c, limit in d.limits.items())
+    sign = 1.0 if d.direction == "minimize" else -1.0
+    return value + sign * d.penalty * excess
+
+
 def episodes_metrics(episodes: list) -> dict[str, float]:
     """``mean_return`` and the mean episode metrics, as the training's periodic evaluation."""
     return {
@@ -177,19 +204,26 @@ class GainsObjective:
             for index, seed in enumerate(episode_seeds(d)):
                 episodes.append(rollout(env, policy, seed=seed))
                 per_seed[str(seed)] = episodes_metrics(episodes[-1:])
-                trial.report(_metric(episodes_metrics(episodes), d.metric), index)
+                trial.report(gains_objective(d, episodes), index)
                 if d.pruning and trial.should_prune():
                     raise optuna.TrialPruned()
         finally:
             env.close()
             trial.set_user_attr("seed_metrics", per_seed)
-        return _metric(episodes_metrics(episodes), d.metric)
+        return gains_objective(d, episodes)
 
 
 def check_gains_space(definition: StudyDefinition, source: str) -> dict[str, float]:
     """Check that every gain is known and both ends of its range are accepted by the
-    controller; return the controller's own gains for the searched names that lie inside
-    their ranges (the study's first trial, so that the tuned gains are compared with them)."""
+    controller, and that the episodes stay below the evaluation's held-out seeds; return the
+    controller's own gains for the searched names that lie inside their ranges (the study's
+    first trial, so that the tuned gains are compared with them)."""
+    last = max(episode_seeds(definition))
+    if last >= HELD_OUT_SEED:
+        raise SweepError(
+            f"gains episode seed {last} reaches the held-out evaluation seeds "
+            f"(>= {HELD_OUT_SEED}): lower experiment.seed or --seeds"
+        )
     env = gym.make(definition.config["env"]["id"], **definition.config["env"]["kwargs"])
     try:
         space = space_from_data(definition.space)

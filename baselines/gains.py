@@ -1,9 +1,10 @@
 """The tunable gains of the papers' controllers, by name, and the policy a set of gains makes.
 
-A gains study searches these names (its search-space file's ``parameters``); gains left out
-keep the controller's defaults. Every range is checked up front by building the policy with
-both ends on the study's env, so a value the controller refuses (e.g. a saturation beyond the
-env's actuator limit) is a one-line error before anything runs.
+A gains study (``sweep.py --kind gains``) searches these names (its search-space file's
+``parameters``) and ``evaluate.py --gains FILE`` runs a controller with the gains it found;
+gains left out keep the controller's defaults. Every range of a study is checked up front by
+building the policy with both ends on the study's env, so a value the controller refuses (e.g.
+a saturation beyond the env's actuator limit) is a one-line error before anything runs.
 
 Gains (the table with units is in ``docs/sweeps.md``):
 
@@ -24,7 +25,6 @@ import dataclasses
 import math
 from typing import Any
 
-from agents.policy import Policy
 from baselines.los import LOSPolicy
 from baselines.lqr import LQRConfig, LQRPolicy
 
@@ -69,7 +69,7 @@ def _lqr(env, gains: dict[str, float]) -> LQRPolicy:
     return LQRPolicy(env, dataclasses.replace(default, **changes))
 
 
-def make_policy(controller: str, env, gains: dict[str, float]) -> Policy:
+def make_policy(controller: str, env, gains: dict[str, float]) -> LOSPolicy | LQRPolicy:
     """The paper controller ``controller`` on ``env`` with ``gains`` (names of :data:`GAINS`);
     gains not given keep the controller's defaults.
 
@@ -85,7 +85,7 @@ def make_policy(controller: str, env, gains: dict[str, float]) -> Policy:
     return _los(env, gains, integral=controller == "ilos")
 
 
-def policy_gains(controller: str, policy: Policy) -> dict[str, float]:
+def policy_gains(controller: str, policy: LOSPolicy | LQRPolicy) -> dict[str, float]:
     """The gains a policy made by :func:`make_policy` runs with (names of :data:`GAINS`)."""
     if controller == "lqr":
         c = policy.config
