@@ -73,6 +73,7 @@ def metrics_document(
     videos: dict[str, str],
     command: list[str],
     created: str,
+    skipped: list[str] | None = None,
 ) -> dict[str, Any]:
     """The ``metrics.json`` document (see evaluation/README.md)."""
     names = [c.name for c in controllers]
@@ -100,6 +101,7 @@ def metrics_document(
         "command": command,
         "env_id": env_id,
         "suite": suite,
+        "skipped_scenarios": list(skipped or []),
         "episodes_per_scenario": episodes,
         "seed": seed,
         "max_seconds": max_seconds,
@@ -234,6 +236,7 @@ def render_report(doc: dict[str, Any]) -> str:
         f"seed {doc['seed']}"
         + (f", episodes capped at {doc['max_seconds']} s" if doc["max_seconds"] else "")
         + f"; created {doc['created']}. Every number is in `metrics.json`.",
+        *(f"- {line}." for line in doc.get("skipped_scenarios", [])),
         "",
         "## Summary",
         "",

@@ -18,6 +18,14 @@ HELD_OUT_SEED = 100_000
 EPISODE_SEED_STRIDE = 1_000  # seed of episode j = scenario seed + --seed + j * stride
 
 PolicyFactory = Callable[[Any], Any]  # gymnasium env -> a Policy (agents/policy.py)
+# (scenario overrides, a policy's training env arguments) -> why the policy was not trained
+# for the scenario (one phrase), or None if it was
+UntrainedReason = Callable[[dict[str, Any], dict[str, Any]], str | None]
+
+
+def trained_for_every_scenario(overrides: dict[str, Any], training: dict[str, Any]) -> None:
+    """The default :data:`UntrainedReason`: a policy is evaluated on every scenario."""
+    return None
 
 
 @dataclass(frozen=True)
@@ -112,6 +120,10 @@ class Robot:
     plots the robot's commands in reports; ``reference_path(env, positions)`` gives the path
     drawn under the robots' CM paths (world frame, (K, 2)). Every env's argument dataclass has
     a ``convergence_band`` [m] (the convergence metric's band, drawn in the plots).
+    ``untrained_reason(overrides, training_kwargs)`` says why a policy trained with
+    ``training_kwargs`` was not trained for a scenario, as a plural phrase read after "skipped
+    N" (e.g. "eel-like scenarios: the policy was trained on lateral undulation"), or None: such
+    scenarios are left out of its evaluations unless asked for (``--all-gaits``).
     """
 
     name: str
@@ -122,6 +134,7 @@ class Robot:
     suites: dict[str, tuple[Scenario, ...]]
     command_panel: Panel | None
     reference_path: Callable[[Any, np.ndarray], np.ndarray | None]
+    untrained_reason: UntrainedReason = trained_for_every_scenario
 
     @property
     def env_ids(self) -> tuple[str, ...]:

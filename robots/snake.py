@@ -14,12 +14,27 @@ from envs.snake.task import PHYSICS, SnakeTaskConfig, physics_overrides
 from robots.base import Baseline, Line, Panel, Robot, RobotEnv, Scenario, numbered
 
 ENV_ID = "SnakePathFollowing-v0"
+GAIT_NAMES = {"lateral": "lateral undulation", "eel": "eel-like"}  # in messages
 EPISODE_SECONDS = 120.0  # evaluation: long enough for the steady state (RAM's trials: 60-150 s)
 
 
 def scenario_kwargs(name: str) -> dict:
     """Env arguments of RAM's trial ``name`` (docs/snake.md#path-following-trials)."""
     return {"scenario": name}
+
+
+def _gait(kwargs: dict) -> str:
+    """The gait env arguments run: ``gait``, else the scenario's, else lateral (the env's rule)."""
+    return SnakeTaskConfig(gait=kwargs.get("gait"), scenario=kwargs.get("scenario")).gait_kind
+
+
+def untrained_gait(overrides: dict, training_kwargs: dict) -> str | None:
+    """Why a policy trained with ``training_kwargs`` was not trained for a scenario: another
+    gait (``robots.base.UntrainedReason``); a policy drives the gait it was trained on."""
+    trained, run = _gait(training_kwargs), _gait({**training_kwargs, **overrides})
+    if run == trained:
+        return None
+    return f"{GAIT_NAMES[run]} scenarios: the policy was trained on {GAIT_NAMES[trained]}"
 
 
 def reference_path(env, positions: np.ndarray) -> np.ndarray | None:
@@ -158,4 +173,5 @@ ROBOT = Robot(
         "joint offset", "phi_0 [deg]", (Line("joint_offset", scale=math.degrees(1.0)),)
     ),
     reference_path=reference_path,
+    untrained_reason=untrained_gait,
 )

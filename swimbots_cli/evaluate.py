@@ -5,10 +5,15 @@
     swimbots-evaluate --run RUN_DIR [--baseline {los,ilos,lqr}] [--suite NAME] ...
     swimbots-evaluate --model PATH [--env ID] [--baseline ...] ...
     swimbots-evaluate --controller {los,ilos,lqr} [--baseline ...] [--suite NAME] ...
-      common: [--episodes N] [--seed S] [--max-seconds T] [--out DIR] [--video]
+      common: [--gains FILE] [--episodes N] [--seed S] [--max-seconds T] [--out DIR] [--video]
+      --run/--model: [--all-gaits]
 
 The controller and suite choices are the robots' declarations (``robots/``). Every controller
-runs the same scenarios with the same seeds (the robots' suites). Writes
+runs the same scenarios with the same seeds (the robots' suites). A learned policy is evaluated
+on the scenarios it was trained for (its gait): the others are skipped, with one line saying
+so, unless ``--all-gaits``. ``--gains FILE`` (a gains study's ``gains.json``) runs the paper
+controller it names with tuned gains, named after the file: the subject with ``--controller``
+(compared with the paper gains by default), else the baseline. Writes
 ``metrics.json`` (schema: evaluation/README.md), ``report.md``, ``plots/<scenario>.png`` and,
 with ``--video``, ``videos/<controller>-<scenario>.gif`` to ``--out`` (default
 ``reports/<label>-<timestamp>/``). Progress goes to stderr. Exit codes: 0 done, 2 bad input
@@ -96,6 +101,20 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     )
     p.add_argument("--suite", help=_suites_help())
     p.add_argument(
+        "--gains",
+        type=Path,
+        metavar="FILE",
+        help="tuned gains of a paper controller (JSON written by sweep.py --kind gains, "
+        "docs/controllers.md), named after the file: with --controller (the file's) the "
+        "subject, compared with the paper gains unless --baseline; else the baseline",
+    )
+    p.add_argument(
+        "--all-gaits",
+        action="store_true",
+        help="--run/--model: also the suite's scenarios the policy was not trained for (e.g. "
+        "another gait; by default they are skipped, and the report says so)",
+    )
+    p.add_argument(
         "--physics",
         choices=["analytic", "mujoco"],
         help="snake physics for every controller (default: the run's, else analytic; "
@@ -138,17 +157,25 @@ def _parser(prog: str) -> argparse.ArgumentParser:
 
 def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -> Path:
     from evaluation import EvaluationError
-    from evaluation.controllers import default_baseline, paper_controller
+    from evaluation.controllers import default_baseline, paper_controller, tuned_controller
     from evaluation.learned import load_model, load_run
     from evaluation.plots import scenario_figure
     from evaluation.report import metrics_document, render_report, write_json
     from evaluation.runner import run_suite
     from evaluation.sim2sim import gap_table, transfer_gap
-    from evaluation.suites import get_suite
+    from evaluation.suites import get_suite, trained_scenarios
     from evaluation.video import write_gif
     from robots import robot_for_env
 
-    if args.controller:
+    tuned = tuned_controller(args.gains, args.env) if args.gains else None
+    if args.controller and tuned:
+        if tuned.tunes != args.controller:
+            raise EvaluationError(
+                f"--gains {args.gains}: gains of {tuned.tunes}, not of --controller "
+                f"{args.controller}"
+            )
+        subject, env_kwargs, label = tuned, {}, tuned.name
+    elif args.controller:
         subject = paper_controller(args.controller, args.env)
         env_kwargs, label = {}, args.controller
     else:
@@ -159,6 +186,16 @@ def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -
     if args.env is not None and args.env != env_id:
         raise EvaluationError(f"--env {args.env}: the evaluated controller drives {env_id}")
     suite, scenarios = get_suite(env_id, args.suite)
+    skipped: list[str] = []
+    if args.controller and args.all_gaits:
+        raise EvaluationError("--all-gaits is for a learned policy (--run or --model)")
+    if not args.controller and not args.all_gaits:
+        scenarios, skipped = trained_scenarios(env_id, scenarios, env_kwargs)
+        if not scenarios:
+            raise EvaluationError(
+                f"suite {suite}: the policy was trained for none of its scenarios "
+                "(--all-gaits to evaluate it anyway)"
+            )
     if args.physics is not None:
         config_cls = robot.envs[robot.env_ids.index(env_id)].config_cls
         if "physics" not in config_cls.__dataclass_fields__:
@@ -168,17 +205,29 @@ def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -
         from envs.snake.task import physics_overrides
 
         env_kwargs = {**env_kwargs, **physics_overrides(args.physics)}
-    baseline_name = args.baseline or (None if args.controller else default_baseline(env_id))
-    if baseline_name == subject.name:
-        raise EvaluationError(f"--baseline {baseline_name} is the evaluated controller itself")
+    if tuned and not args.controller:  # the tuned controller is the baseline
+        if args.baseline is not None:
+            raise EvaluationError("--gains with --run/--model is the baseline: drop --baseline")
+        baseline = tuned
+    else:
+        name = args.baseline or (tuned.tunes if tuned else None)
+        name = name or (None if args.controller else default_baseline(env_id))
+        baseline = paper_controller(name, env_id) if name else None
+    if baseline is not None and baseline.name == subject.name:
+        raise EvaluationError(f"--baseline {baseline.name} is the evaluated controller itself")
+    if baseline is not None and baseline.env_id != env_id:
+        raise EvaluationError(f"--gains {args.gains}: its controller drives {baseline.env_id}")
     controllers = [subject]
-    if baseline_name:
-        controllers.append(paper_controller(baseline_name, env_id))
+    baseline_name = baseline.name if baseline else None
+    if baseline is not None:
+        controllers.append(baseline)
         label += f"-vs-{baseline_name}"
     out = args.out or Path("reports") / f"{label}-{time.strftime('%Y%m%d-%H%M%S')}"
     out.mkdir(parents=True, exist_ok=True)
 
     names = ", ".join(c.name for c in controllers)
+    for line in skipped:
+        print(line, file=sys.stderr)
     print(
         f"evaluating {names} on {env_id}, suite {suite}: "
         f"{len(scenarios)} scenarios x {args.episodes} episode(s)",
@@ -234,6 +283,7 @@ def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -
         videos=videos,
         command=command,
         created=time.strftime("%Y-%m-%dT%H:%M:%S"),
+        skipped=skipped,
     )
     report = render_report(document)
     gaps = transfer_gap(results)  # a suite of trials on both physics (sim2sim)

@@ -52,6 +52,7 @@ TOP_KEYS = {
     "command": list,
     "env_id": str,
     "suite": str,
+    "skipped_scenarios": list,
     "episodes_per_scenario": int,
     "seed": int,
     "max_seconds": (float, type(None)),
@@ -154,19 +155,28 @@ def test_every_plot_exists_and_is_not_blank(los_paper):
 
 @pytest.mark.slow
 def test_policy_vs_baseline_end_to_end(tiny_run, tmp_path, capsys):
+    """The tiny run was trained on lateral undulation: the paper suite's eel-like trials are
+    skipped (one line, in the report too) for the policy and the baseline alike, and kept with
+    --all-gaits."""
     out = tmp_path / "report"
-    argv = ["--run", str(tiny_run), "--suite", "paper", "--episodes", "1"]
-    code, err = run_cli([*argv, "--max-seconds", "10", "--out", str(out)], capsys)
+    argv = ["--run", str(tiny_run), "--suite", "paper", "--episodes", "1", "--max-seconds", "10"]
+    code, err = run_cli([*argv, "--out", str(out)], capsys)
     assert code == 0, err
-    assert err.count("[") >= 6  # one progress line per scenario
+    lateral = [n for n, s in PAPER_SCENARIOS.items() if s.gait == "lateral"]
+    assert err.count("[") >= len(lateral) == 3  # one progress line per scenario
+    (skip,) = [line for line in err.splitlines() if line.startswith("skipped")]
+    assert skip.startswith("skipped 3 eel-like scenarios: the policy was trained on lateral")
     doc = load_metrics(out)
+    assert doc["skipped_scenarios"] == [skip]
+    assert f"- {skip}." in (out / "report.md").read_text()
     assert doc["subject"] == "policy" and doc["baseline"] == "los"
     assert set(doc["results"]) == {"policy", "los"}
-    for name in PAPER_SCENARIOS:  # the same scenarios with the same seeds
+    for name in lateral:  # the same scenarios with the same seeds
+        assert set(doc["results"]["los"]) == set(doc["results"]["policy"]) == set(lateral)
         runs = [doc["results"][c][name]["episodes"] for c in ("policy", "los")]
         assert [e["seed"] for e in runs[0]] == [e["seed"] for e in runs[1]]
     comparison = doc["comparison"]["steady_state_mean_abs_cross_track_m"]
-    assert comparison["n"] == 6 and 0.0 <= comparison["probability_of_improvement"] <= 1.0
+    assert comparison["n"] == 3 and 0.0 <= comparison["probability_of_improvement"] <= 1.0
     assert comparison["verdict"] in ("better", "worse", "no significant difference")
     low, high = comparison["difference_ci95"]
     assert low <= comparison["mean_difference"] <= high
@@ -178,6 +188,12 @@ def test_policy_vs_baseline_end_to_end(tiny_run, tmp_path, capsys):
     assert "Lower is better" in summary and "higher is better" in summary
     for path in doc["files"]["plots"].values():
         assert imread(out / path)[..., :3].std() > 0.05
+    every = tmp_path / "all-gaits"
+    code, err = run_cli([*argv, "--max-seconds", "2", "--all-gaits", "--out", str(every)], capsys)
+    assert code == 0, err
+    doc = load_metrics(every)
+    assert doc["skipped_scenarios"] == [] and "skipped" not in err
+    assert set(doc["results"]["policy"]) == set(doc["results"]["los"]) == set(PAPER_SCENARIOS)
 
 
 @pytest.mark.slow
@@ -237,6 +253,7 @@ BAD_INPUTS = {
     "negative seed": ["--controller", "los", "--seed", "-1"],
     "no subject": ["--suite", "paper"],
     "two subjects": ["--controller", "los", "--model", "x.zip"],
+    "all gaits for a paper controller": ["--controller", "los", "--all-gaits"],
     "unknown env of a model": ["--model", "{model_zip}", "--env", "Pond-v9"],
 }
 

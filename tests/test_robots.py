@@ -143,3 +143,34 @@ def test_duplicate_controller_names_are_refused(tmp_path, monkeypatch):
         robots.cache_clear()
         sys.modules.pop("robots.twin", None)
         gym.envs.registry.pop("Twin-v0", None)
+
+
+def test_a_policy_is_evaluated_on_the_gait_it_was_trained_for(fish):
+    """The snake's paper suite has three trials per gait: a policy trained on one gait keeps
+    that gait's trials and one line names the skipped ones; a robot that declares no
+    ``untrained_reason`` keeps every scenario."""
+    from evaluation.suites import trained_scenarios
+
+    snake = "SnakePathFollowing-v0"
+    _, paper = get_suite(snake, "paper")
+    by_gait = {
+        gait: sorted(s.name for s in paper if s.overrides["gait"] == gait)
+        for gait in ("lateral", "eel")
+    }
+    for gait, other in (("lateral", "eel"), ("eel", "lateral")):
+        kept, lines = trained_scenarios(snake, paper, {"gait": gait, "max_episode_seconds": 60})
+        assert sorted(s.name for s in kept) == by_gait[gait]
+        (line,) = lines
+        assert line.startswith(f"skipped 3 {'eel-like' if other == 'eel' else 'lateral'}")
+        assert "--all-gaits to include them" in line
+        assert all(name in line for name in by_gait[other])
+    # No gait given: the env's rule (the scenario's gait, else lateral) is what it trained on.
+    kept, _ = trained_scenarios(snake, paper, {})
+    assert sorted(s.name for s in kept) == by_gait["lateral"]
+    kept, _ = trained_scenarios(snake, paper, {"scenario": "eel-parallel-1.7"})
+    assert sorted(s.name for s in kept) == by_gait["eel"]
+    # Random starts run the policy's own gait: nothing is skipped.
+    _, randomized = get_suite(snake, "randomized")
+    assert trained_scenarios(snake, randomized, {"gait": "eel"}) == (randomized, [])
+    _, pond = get_suite("Fish-v0", None)
+    assert trained_scenarios("Fish-v0", pond, {"gait": "eel"}) == (pond, [])
