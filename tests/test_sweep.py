@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import optuna
@@ -17,8 +18,10 @@ import pytest
 from optuna.trial import TrialState
 
 import sweep
-from sweeps.study import open_storage
+from evaluation.controllers import tuned_controller
+from sweeps.study import StudyDefinition, open_storage
 from sweeps.summary import mean_ci
+from sweeps.trials import gains_objective
 from tests.postgres import postgres_bin, postgres_server
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -179,6 +182,49 @@ def test_gains_search_tunes_los_by_rollouts(tmp_path):
     values = [rollout(env, policy, seed=GAINS_SEED_OFFSET + k).metrics for k in (0, 1)]
     assert best.value == pytest.approx(np.mean([m["mean_abs_cross_track_m"] for m in values]))
     assert best.value <= study.trials[0].value
+    # gains.json: the best gains, as evaluate.py --gains reads them.
+    gains = json.loads((tmp_path / "gains" / "gains.json").read_text())
+    assert gains["controller"] == "los" and gains["gains"] == best.params
+    assert gains["budget"] == {"trials": 5, "episodes_per_trial": 2, "sampler": "TPE"}
+    assert gains["episode_seeds"] == [GAINS_SEED_OFFSET, GAINS_SEED_OFFSET + 1]
+    tuned = tuned_controller(tmp_path / "gains" / "gains.json")
+    assert tuned.name == "gains" and tuned.tunes == "los"
+
+
+def _episode(convergence_time, steady, energy_per_m):
+    metrics = {
+        "convergence_time_s": convergence_time,
+        "converged": convergence_time is not None,
+        "steady_state_mean_abs_cross_track_m": steady,
+        "energy_per_m_j": energy_per_m,
+    }
+    return SimpleNamespace(metrics=metrics, episode_return=0.0)
+
+
+def test_gains_objective_median_missing_and_penalized_limits():
+    """median over episodes, `missing` for an episode that never converged, and the penalty
+    per unit of relative excess of a limited metric's mean (docs/sweeps.md)."""
+    episodes = [_episode(10.0, 0.01, 50.0), _episode(20.0, 0.01, 50.0), _episode(None, 0.04, 80.0)]
+    base = {"kind": "gains", "config": {}, "metric": "convergence_time_s", "seeds": [0]}
+    plain = StudyDefinition(**base, direction="minimize", trials=1)
+    assert gains_objective(plain, episodes) == pytest.approx(15.0)  # mean of the converged
+    median = StudyDefinition(
+        **base, direction="minimize", trials=1, statistic="median", missing=120.0
+    )
+    assert gains_objective(median, episodes) == pytest.approx(20.0)  # median of 10, 20, 120
+    limited = StudyDefinition(
+        **base,
+        direction="minimize",
+        trials=1,
+        statistic="median",
+        missing=120.0,
+        limits={"steady_state_mean_abs_cross_track_m": 0.02, "energy_per_m_j": 100.0},
+        penalty=100.0,
+    )
+    # steady mean 0.02 (at its limit: no penalty); energy within; then tighter limits.
+    assert gains_objective(limited, episodes) == pytest.approx(20.0)
+    limited.limits = {"steady_state_mean_abs_cross_track_m": 0.01, "energy_per_m_j": 50.0}
+    assert gains_objective(limited, episodes) == pytest.approx(20.0 + 100.0 * (1.0 + 0.2))
 
 
 def test_mean_ci_is_the_student_t_interval():
@@ -406,6 +452,31 @@ BAD_INPUTS = [
     ("space for a seeds study", ["--space", "SPACE"], "parameters: {}\n", "--space"),
     ("bad config override", ["--set", "algo.ppo.n_step=3"], None, "algo.ppo.n_step"),
     ("zero seeds", ["--seeds", "0"], None, "--seeds 0"),
+    ("statistic of a seeds study", ["--statistic", "median"], None, "--statistic is for"),
+    (
+        "unknown statistic",
+        ["--kind", "gains", "--space", "SPACE", "--statistic", "mode"],
+        "parameters:\n  heading_gain: {type: float, low: 0.1, high: 1}\n",
+        "--statistic mode",
+    ),
+    (
+        "limit without penalty",
+        ["--kind", "gains", "--space", "SPACE", "--limit", "energy_per_m_j=60"],
+        "parameters:\n  heading_gain: {type: float, low: 0.1, high: 1}\n",
+        "--penalty",
+    ),
+    (
+        "limit not a number",
+        ["--kind", "gains", "--space", "SPACE", "--limit", "energy_per_m_j", "--penalty", "1"],
+        "parameters:\n  heading_gain: {type: float, low: 0.1, high: 1}\n",
+        "METRIC=MAX",
+    ),
+    (
+        "episodes reach the held-out seeds",
+        ["--kind", "gains", "--space", "SPACE", "--set", "experiment.seed=80000"],
+        "parameters:\n  heading_gain: {type: float, low: 0.1, high: 1}\n",
+        "held-out",
+    ),
 ]
 
 
