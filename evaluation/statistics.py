@@ -4,7 +4,7 @@ Every controller runs the same episodes (same scenarios, same seeds), so subject
 are compared *paired*, episode by episode (Agarwal et al., "Deep RL at the edge of the
 statistical precipice", NeurIPS 2021, for the probability of improvement):
 
-- the 95 % confidence interval of a mean: percentile bootstrap over episodes
+- the 95 % confidence interval of a mean (or a median): percentile bootstrap over episodes
   (``scipy.stats.bootstrap``, :data:`RESAMPLES` resamples, fixed seed);
 - the difference subject - baseline: the mean of the paired differences with its paired
   bootstrap interval; the verdict is ``better`` or ``worse`` when that interval excludes 0
@@ -48,6 +48,10 @@ def _mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.mean(x, axis=axis)
 
 
+def _median(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    return np.median(x, axis=axis)
+
+
 def _mean_difference(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.mean(x, axis=axis) - np.mean(y, axis=axis)
 
@@ -55,6 +59,13 @@ def _mean_difference(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray
 def mean_interval(values: list[float]) -> list[float] | None:
     """95 % bootstrap interval [low, high] of the mean of ``values`` (None below 2 values)."""
     return _interval((np.asarray(values, dtype=float),), _mean)
+
+
+def median_interval(values: list[float]) -> list[float] | None:
+    """95 % bootstrap interval [low, high] of the median of ``values`` (None below 2 values;
+    ``inf`` values, e.g. episodes that never converged, count as larger than any other)."""
+    with np.errstate(invalid="ignore"):  # scipy's spread of a resample with inf values
+        return _interval((np.asarray(values, dtype=float),), _median)
 
 
 def compare_paired(subject: list[Any], baseline: list[Any], better: str) -> dict[str, Any] | None:
