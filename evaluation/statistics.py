@@ -68,6 +68,21 @@ def median_interval(values: list[float]) -> list[float] | None:
         return _interval((np.asarray(values, dtype=float),), _median)
 
 
+def ratio_interval(
+    subject: list[float], baseline: list[float], statistic: str
+) -> list[float] | None:
+    """95 % paired bootstrap interval of statistic(subject) / statistic(baseline) (``statistic``
+    "mean" or "median"; the lists pair the same episodes; None below 2 pairs)."""
+    of = _median if statistic == "median" else _mean
+
+    def ratio(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
+        return of(x, axis) / of(y, axis)
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        samples = (np.asarray(subject, dtype=float), np.asarray(baseline, dtype=float))
+        return _interval(samples, ratio)
+
+
 def compare_paired(subject: list[Any], baseline: list[Any], better: str) -> dict[str, Any] | None:
     """Subject vs baseline on the same episodes (lists in the same order; None = no value).
 

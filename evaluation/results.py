@@ -1,0 +1,523 @@
+"""The README's results table: each listed pretrained run against its baselines, with verdicts.
+
+    python -m evaluation.results [--table FILE] [--runs NAME,...] [--episodes N] [--seed S]
+        [--max-seconds T] [--markdown FILE] [--readme FILE] [--figures DIR] [--reports DIR]
+
+The table file (default ``pretrained/results.yaml``, schema in ``evaluation/README.md``) lists the
+statistics shown per controller (``columns``) and, per run folder (paths relative to the
+file's folder), the suite it is evaluated on, its baselines (a paper controller's name or a
+gains file, ``evaluate.py --gains``) and its targets. Every run is evaluated like
+``evaluate.py --run`` (on the scenarios it was trained for, every controller on the same
+episodes) with ``--episodes`` episodes per scenario; its full report (``metrics.json`` with
+every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
+
+- a Markdown table per run: per controller the convergence rate and each column's statistic
+  with its 95 % bootstrap interval (``evaluation/statistics.py``); a median counts an episode
+  without a value (e.g. never converged) as larger than any other, a mean leaves it out;
+- per target the verdict: ``met`` when the 95 % interval lies at or below the threshold,
+  ``missed`` when it lies above, else ``not resolved``. A target relative to a baseline
+  (``max_ratio``) is judged on the paired bootstrap interval of the ratio of the statistics;
+- one figure per run (every episode's value per controller, the statistic and its interval),
+
+written to ``--markdown`` (default ``docs/results.md``) and between the marker comments
+``<!-- results:begin -->`` and ``<!-- results:end -->`` of ``--readme`` (default
+``README.md``). Progress goes to stderr. Bad input: one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from envs.common.metrics import METRICS
+from evaluation import EvaluationError
+from evaluation.controllers import Controller, paper_controller, tuned_controller
+from evaluation.learned import load_run
+from evaluation.report import metrics_document, render_report, write_json
+from evaluation.runner import ScenarioResult, run_suite
+from evaluation.statistics import mean_interval, median_interval, ratio_interval
+from evaluation.suites import get_suite, trained_scenarios
+
+BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+STATISTICS = {"mean": np.mean, "median": np.median}
+TARGET_KEYS = {"metric", "statistic", "max", "max_ratio", "of"}
+
+
+@dataclass(frozen=True)
+class Column:
+    """A statistic of a metric over all episodes of a controller."""
+
+    metric: str
+    statistic: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.statistic} `{self.metric}` [{METRICS[self.metric].unit}]"
+
+
+@dataclass(frozen=True)
+class Target:
+    """The policy's ``statistic`` of ``metric`` at most ``max``, or at most ``max_ratio``
+    times the same statistic of the baseline ``of``."""
+
+    metric: str
+    statistic: str
+    max: float | None = None
+    max_ratio: float | None = None
+    of: str | None = None
+
+    def describe(self) -> str:
+        bound = f"{self.max:g}" if self.max is not None else f"{self.max_ratio:g} × `{self.of}`"
+        return f"{self.statistic} `{self.metric}` ≤ {bound}"
+
+
+@dataclass(frozen=True)
+class RunEntry:
+    name: str
+    run: Path
+    suite: str
+    baselines: tuple[str, ...]  # paper controller names or gains files (resolved paths)
+    targets: tuple[Target, ...]
+
+
+# ---- the table file ------------------------------------------------------------------------
+def _statistic(value: Any, where: str) -> str:
+    if value not in STATISTICS:
+        raise EvaluationError(f"{where}: statistic {value!r}; choose one of {list(STATISTICS)}")
+    return value
+
+
+def _metric(value: Any, where: str) -> str:
+    if value not in METRICS:
+        raise EvaluationError(f"{where}: unknown metric {value!r}; choose from {list(METRICS)}")
+    return value
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise EvaluationError(f"{where}: expected a finite number (got {value!r})")
+    return float(value)
+
+
+def _target(spec: Any, where: str) -> Target:
+    if not isinstance(spec, dict) or set(spec) - TARGET_KEYS or "metric" not in spec:
+        raise EvaluationError(f"{where}: expected {{metric, statistic, max or max_ratio + of}}")
+    metric = _metric(spec["metric"], where)
+    statistic = _statistic(spec.get("statistic", "mean"), where)
+    if ("max" in spec) == ("max_ratio" in spec) or ("max_ratio" in spec) != ("of" in spec):
+        raise EvaluationError(f"{where}: give either max, or max_ratio with of (a baseline)")
+    if "max" in spec:
+        return Target(metric, statistic, max=_number(spec["max"], where))
+    return Target(metric, statistic, max_ratio=_number(spec["max_ratio"], where), of=spec["of"])
+
+
+def load_table(path: Path) -> tuple[tuple[Column, ...], tuple[RunEntry, ...]]:
+    """The columns and runs of a results table file (one-line errors)."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise EvaluationError(f"--table {path}: no such file") from None
+    except (OSError, yaml.YAMLError) as exc:
+        raise EvaluationError(f"--table {path}: not a YAML file ({exc})".splitlines()[0]) from None
+    if not isinstance(data, dict) or set(data) != {"columns", "runs"}:
+        raise EvaluationError(f"--table {path}: expected the keys columns and runs")
+    if not isinstance(data["columns"], list) or not data["columns"]:
+        raise EvaluationError(f"--table {path}: columns: expected a list of {{metric, statistic}}")
+    columns = []
+    for k, spec in enumerate(data["columns"]):
+        where = f"--table {path}: columns[{k}]"
+        if not isinstance(spec, dict) or set(spec) != {"metric", "statistic"}:
+            raise EvaluationError(f"{where}: expected {{metric, statistic}}")
+        columns.append(Column(_metric(spec["metric"], where), _statistic(spec["statistic"], where)))
+    if not isinstance(data["runs"], dict) or not data["runs"]:
+        raise EvaluationError(f"--table {path}: runs: expected a mapping name -> entry")
+    runs = []
+    for name, spec in data["runs"].items():
+        where = f"--table {path}: runs.{name}"
+        if not isinstance(spec, dict) or set(spec) - {"run", "suite", "baselines", "targets"}:
+            raise EvaluationError(f"{where}: expected {{run, suite, baselines, targets}}")
+        baselines = spec.get("baselines", [])
+        if not isinstance(baselines, list) or not all(isinstance(b, str) for b in baselines):
+            raise EvaluationError(f"{where}.baselines: expected a list of names or gains files")
+        resolved = tuple(str(path.parent / b) if b.endswith(".json") else b for b in baselines)
+        targets = spec.get("targets", [])
+        if not isinstance(targets, list):
+            raise EvaluationError(f"{where}.targets: expected a list")
+        runs.append(
+            RunEntry(
+                str(name),
+                path.parent / str(spec.get("run", name)),
+                spec.get("suite"),
+                resolved,
+                tuple(_target(t, f"{where}.targets[{k}]") for k, t in enumerate(targets)),
+            )
+        )
+    return tuple(columns), tuple(runs)
+
+
+# ---- statistics of one evaluation ----------------------------------------------------------
+def episode_values(results: list[ScenarioResult], controller: str, metric: str) -> list[Any]:
+    """``metric`` of every episode of ``controller`` (None where it has no value), in order."""
+    return [e.get(metric) for r in results for e in r.runs[controller].episodes]
+
+
+def _as_numbers(values: list[Any], statistic: str) -> np.ndarray:
+    """A median counts a missing value as +inf (worse than any), a mean leaves it out."""
+    if statistic == "median":
+        return np.array([math.inf if v is None else float(v) for v in values])
+    return np.array([float(v) for v in values if v is not None])
+
+
+def summary(values: list[Any], statistic: str) -> dict[str, Any]:
+    """The statistic of ``values`` with its 95 % bootstrap interval and n."""
+    x = _as_numbers(values, statistic)
+    if len(x) == 0:
+        return {"value": None, "ci95": None, "n": 0}
+    interval = median_interval if statistic == "median" else mean_interval
+    return {
+        "value": float(STATISTICS[statistic](x)),
+        "ci95": interval(list(x)),
+        "n": int(np.isfinite(x).sum()),
+    }
+
+
+def judge(subject: list[Any], baseline: list[Any] | None, target: Target) -> dict[str, Any]:
+    """The target's value (the statistic, or its ratio to the baseline's), interval, verdict."""
+    if target.max is not None:
+        stat = summary(subject, target.statistic)
+        threshold, value, ci = target.max, stat["value"], stat["ci95"]
+    else:
+        threshold = target.max_ratio
+        pairs = [(s, b) for s, b in zip(subject, baseline, strict=True)]
+        if target.statistic == "mean":  # a mean of the pairs where both have a value
+            pairs = [(s, b) for s, b in pairs if s is not None and b is not None]
+        x = _as_numbers([s for s, _ in pairs], "median" if target.statistic == "median" else "mean")
+        y = _as_numbers([b for _, b in pairs], "median" if target.statistic == "median" else "mean")
+        statistic = STATISTICS[target.statistic]
+        value = float(statistic(x) / statistic(y)) if len(x) else None
+        ci = ratio_interval(list(x), list(y), target.statistic) if len(x) else None
+    if ci is None:
+        verdict = "not resolved"
+    elif ci[1] <= threshold:
+        verdict = "met"
+    elif ci[0] > threshold:
+        verdict = "missed"
+    else:
+        verdict = "not resolved"
+    return {"threshold": threshold, "value": value, "ci95": ci, "verdict": verdict}
+
+
+# ---- output --------------------------------------------------------------------------------
+def _fmt(value: float | None) -> str:
+    if value is None:
+        return "—"
+    return "∞" if math.isinf(value) else f"{value:.3g}"
+
+
+def _fmt_stat(stat: dict[str, Any]) -> str:
+    if stat["value"] is None:
+        return "—"
+    ci = stat["ci95"]
+    return _fmt(stat["value"]) + (f" [{_fmt(ci[0])}, {_fmt(ci[1])}]" if ci else "")
+
+
+def run_section(
+    entry: RunEntry, outcome: dict[str, Any], columns: tuple[Column, ...], figure_link: str
+) -> str:
+    """The Markdown of one run: its controllers' statistics, its targets' verdicts, its figure
+    (``figure_link``: the figure's path relative to the page)."""
+    header = ["controller", "converged", *(c.label for c in columns)]
+    lines = [
+        f"### `{entry.name}`: suite `{entry.suite}`, {outcome['episodes']} episodes",
+        "",
+        *(f"{line}." for line in outcome["skipped"]),
+        "",
+        "| " + " | ".join(header) + " |",
+        "|" + "---|" * len(header),
+    ]
+    for name, stats in outcome["controllers"].items():
+        row = [f"`{name}`", f"{stats['converged']:.0%}"]
+        row += [_fmt_stat(stats[c.label]) for c in columns]
+        lines.append("| " + " | ".join(row) + " |")
+    if outcome["targets"]:
+        lines += ["", "| target | value [95 % CI] | verdict |", "|---|---|---|"]
+        for target, verdict in zip(entry.targets, outcome["targets"], strict=True):
+            lines.append(f"| {target.describe()} | {_fmt_stat(verdict)} | {verdict['verdict']} |")
+    lines += ["", f"![{entry.name}]({figure_link})", ""]
+    return "\n".join(lines)
+
+
+def figure(path: Path, title: str, results: list[ScenarioResult], columns: tuple[Column, ...]):
+    """Every episode's value per controller and column, with the statistic and its interval."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results[0].runs)
+    fig, axes = plt.subplots(1, len(columns), figsize=(4 * len(columns), 3.6), squeeze=False)
+    rng = np.random.default_rng(0)
+    for ax, column in zip(axes[0], columns, strict=True):
+        for k, name in enumerate(names):
+            values = episode_values(results, name, column.metric)
+            x = np.array([float(v) for v in values if v is not None])
+            ax.plot(k + rng.uniform(-0.15, 0.15, len(x)), x, ".", alpha=0.35, color=f"C{k}")
+            stat = summary(values, column.statistic)
+            if stat["value"] is not None and math.isfinite(stat["value"]):
+                low, high = stat["ci95"] or (stat["value"], stat["value"])
+                high = min(high, np.max(x)) if math.isinf(high) and len(x) else high
+                ax.errorbar(
+                    k + 0.3,
+                    stat["value"],
+                    [[stat["value"] - low], [high - stat["value"]]],
+                    fmt="o",
+                    color="k",
+                    capsize=4,
+                )
+        ax.set_xticks(range(len(names)), names, rotation=20)
+        ax.set_title(f"{column.statistic} {column.metric}", fontsize=9)
+        ax.set_ylabel(METRICS[column.metric].unit)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title + " (dots: episodes; black: statistic, 95 % CI)", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def replace_between_markers(text: str, body: str, where: str) -> str:
+    """``text`` with what lies between the results markers replaced by ``body``."""
+    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
+        raise EvaluationError(f"{where}: needs one {BEGIN} and, after it, one {END}")
+    head, rest = text.split(BEGIN)
+    _, tail = rest.split(END)
+    return f"{head}{BEGIN}\n{body}\n{END}{tail}"
+
+
+# ---- evaluating the runs -------------------------------------------------------------------
+def _baseline(name: str, env_id: str) -> Controller:
+    if name.endswith(".json"):
+        return tuned_controller(Path(name), env_id)
+    return paper_controller(name, env_id)
+
+
+def evaluate_run(
+    entry: RunEntry, columns: tuple[Column, ...], args: argparse.Namespace, figures: Path
+) -> dict[str, Any]:
+    """Evaluate one run against its baselines: its report folder, statistics and verdicts."""
+    learned = load_run(entry.run)
+    policy = learned.controller
+    suite, scenarios = get_suite(policy.env_id, entry.suite)
+    scenarios, skipped = trained_scenarios(policy.env_id, scenarios, learned.env_kwargs)
+    if not scenarios:
+        raise EvaluationError(f"{entry.name}: trained for none of suite {suite}'s scenarios")
+    baselines = [_baseline(b, policy.env_id) for b in entry.baselines]
+    controllers = [policy, *baselines]
+    names = [c.name for c in controllers]
+    if len(set(names)) < len(names):
+        raise EvaluationError(f"{entry.name}: two controllers named alike ({names})")
+    for target in entry.targets:
+        if target.of is not None and target.of not in names[1:]:
+            raise EvaluationError(f"{entry.name}: target of {target.of!r}, not a baseline {names}")
+    for line in skipped:
+        print(f"{entry.name}: {line}", file=sys.stderr)
+    print(
+        f"{entry.name}: {', '.join(names)} on suite {suite}: "
+        f"{len(scenarios)} scenarios x {args.episodes} episode(s)",
+        file=sys.stderr,
+    )
+    results = run_suite(
+        policy.env_id,
+        learned.env_kwargs,
+        controllers,
+        scenarios,
+        args.episodes,
+        args.seed,
+        args.max_seconds,
+    )
+    out = args.reports / entry.name
+    out.mkdir(parents=True, exist_ok=True)
+    document = metrics_document(
+        env_id=policy.env_id,
+        suite=suite,
+        controllers=controllers,
+        baseline=names[1] if len(names) > 1 else None,
+        env_kwargs=learned.env_kwargs,
+        episodes=args.episodes,
+        seed=args.seed,
+        max_seconds=args.max_seconds,
+        results=results,
+        plots={},
+        videos={},
+        command=["python", "-m", "evaluation.results", *args.command],
+        created=time.strftime("%Y-%m-%dT%H:%M:%S"),
+        skipped=skipped,
+    )
+    write_json(document, out / "metrics.json")
+    (out / "report.md").write_text(render_report(document))
+    stats = {}
+    for name in names:
+        converged = [bool(v) for v in episode_values(results, name, "converged")]
+        stats[name] = {"converged": float(np.mean(converged)) if converged else 0.0}
+        for column in columns:
+            stats[name][column.label] = summary(
+                episode_values(results, name, column.metric), column.statistic
+            )
+    verdicts = [
+        judge(
+            episode_values(results, names[0], t.metric),
+            episode_values(results, t.of, t.metric) if t.of else None,
+            t,
+        )
+        for t in entry.targets
+    ]
+    fig = figures / f"results_{entry.name}.png"
+    figure(fig, f"{entry.name}, suite {suite}", results, columns)
+    return {
+        "episodes": len(scenarios) * args.episodes,
+        "skipped": skipped,
+        "controllers": stats,
+        "targets": verdicts,
+        "figure": fig,
+        "report": out / "report.md",
+    }
+
+
+def _parser() -> argparse.ArgumentParser:
+    class Parser(argparse.ArgumentParser):
+        def error(self, message: str):  # one line, no usage block
+            self.exit(2, f"{self.prog}: error: {message}\n")
+
+    def positive(kind):
+        def parse(text: str):
+            try:
+                value = kind(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+            if not (math.isfinite(value) and value > 0):
+                raise argparse.ArgumentTypeError(f"must be a finite number > 0 (got {text})")
+            return value
+
+        return parse
+
+    p = Parser(
+        prog="python -m evaluation.results",
+        description="Evaluate the listed pretrained runs against their baselines; write the "
+        "results table (docs/results.md, README.md) and figures.",
+    )
+    p.add_argument(
+        "--table",
+        type=Path,
+        default=Path("pretrained/results.yaml"),
+        help="the runs, baselines, targets and columns (default pretrained/results.yaml)",
+    )
+    p.add_argument("--runs", help="comma-separated names of the table's runs (default: all)")
+    p.add_argument(
+        "--episodes",
+        type=positive(int),
+        default=20,
+        metavar="N",
+        help="episodes per scenario (default 20)",
+    )
+    p.add_argument(
+        "--seed", type=int, default=0, metavar="S", help="added to every scenario seed (default 0)"
+    )
+    p.add_argument(
+        "--max-seconds",
+        type=positive(float),
+        metavar="T",
+        help="cap every episode at T simulated seconds (tests)",
+    )
+    p.add_argument(
+        "--markdown",
+        type=Path,
+        default=Path("docs/results.md"),
+        help="the results page (default docs/results.md)",
+    )
+    p.add_argument(
+        "--readme",
+        type=Path,
+        default=Path("README.md"),
+        help="the file whose results markers get the tables (default README.md)",
+    )
+    p.add_argument(
+        "--figures",
+        type=Path,
+        default=Path("docs"),
+        help="folder of the figures results_<run>.png (default docs)",
+    )
+    p.add_argument(
+        "--reports",
+        type=Path,
+        default=Path("reports/results"),
+        help="folder of each run's full report (default reports/results)",
+    )
+    return p
+
+
+def _relative(path: Path, start: Path) -> str:
+    """``path`` relative to the folder ``start`` (for links), with forward slashes."""
+    import os
+
+    return Path(os.path.relpath(path.resolve(), start.resolve())).as_posix()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    args.command = list(sys.argv[1:] if argv is None else argv)
+    prog = "python -m evaluation.results"
+    try:
+        columns, runs = load_table(args.table)
+        if args.runs:
+            wanted = args.runs.split(",")
+            unknown = sorted(set(wanted) - {r.name for r in runs})
+            if unknown:
+                raise EvaluationError(f"--runs: {unknown} not in {args.table}")
+            runs = tuple(r for r in runs if r.name in wanted)
+        readme = args.readme.read_text() if args.readme.is_file() else None
+        if readme is None:
+            raise EvaluationError(f"--readme {args.readme}: no such file")
+        replace_between_markers(readme, "", f"--readme {args.readme}")  # checked up front
+        sections = []
+        for entry in runs:
+            sections.append((entry, evaluate_run(entry, columns, args, args.figures)))
+    except EvaluationError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    stamp = time.strftime("%Y-%m-%d")
+    intro = (
+        f"Generated by `python -m evaluation.results --episodes {args.episodes}` on {stamp} "
+        f"(table `{args.table}`). Median and mean with their 95 % bootstrap intervals over "
+        "every episode; a median counts an episode that has no value (never converged) as the "
+        "worst. Verdict: `met` when the interval lies at or below the threshold, `missed` when "
+        "above, `not resolved` when it spans it (a ratio target: the paired bootstrap interval "
+        "of the ratio)."
+    )
+
+    def body(base: Path) -> str:
+        parts = [intro, ""]
+        for entry, outcome in sections:
+            link = _relative(outcome["figure"], base)
+            parts.append(run_section(entry, outcome, columns, link))
+        return "\n".join(parts).rstrip() + "\n"
+
+    args.markdown.parent.mkdir(parents=True, exist_ok=True)
+    page = "# Results\n\n" + body(args.markdown.parent)
+    args.markdown.write_text(page)
+    args.readme.write_text(
+        replace_between_markers(readme, body(args.readme.parent), str(args.readme))
+    )
+    print(f"results: {args.markdown}, {args.readme}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""python -m evaluation.results: the pretrained runs against their baselines on a tiny budget,
+the Markdown tables, verdicts, figures and the README section between its markers."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from matplotlib.image import imread
+
+from evaluation import EvaluationError
+from evaluation.results import BEGIN, END, Target, judge, main, replace_between_markers
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLE = f"""
+columns:
+  - {{metric: convergence_time_s, statistic: median}}
+  - {{metric: energy_per_m_j, statistic: mean}}
+runs:
+  steer:
+    run: {ROOT / "pretrained" / "snake_steer_ppo"}
+    suite: paper
+    baselines: [los, {{gains}}]
+    targets:
+      - {{metric: steady_state_mean_abs_cross_track_m, max: 5.0}}
+      - {{metric: energy_per_m_j, max_ratio: 1.05, of: los-short}}
+"""
+
+
+def test_results_on_a_tiny_budget(tmp_path, capsys):
+    gains = tmp_path / "los-short.json"
+    gains.write_text(json.dumps({"controller": "los", "gains": {"look_ahead_distance": 0.4}}))
+    table = tmp_path / "results.yaml"
+    table.write_text(TABLE.replace("{gains}", str(gains)))
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# title\n\n## Results\n\n{BEGIN}\nstale table\n{END}\n\n## After\n")
+    page = tmp_path / "docs" / "results.md"
+    argv = ["--table", str(table), "--episodes", "1", "--max-seconds", "5", "--readme"]
+    argv += [str(readme), "--markdown", str(page), "--figures", str(tmp_path / "docs")]
+    assert main([*argv, "--reports", str(tmp_path / "reports")]) == 0
+    err = capsys.readouterr().err
+    assert "steer: skipped 3 eel-like scenarios" in err  # trained on lateral undulation
+    text = page.read_text()
+    assert "### `steer`: suite `paper`, 3 episodes" in text
+    for name in ("policy", "los", "los-short"):
+        assert f"| `{name}` |" in text
+    assert "| mean `steady_state_mean_abs_cross_track_m` ≤ 5 |" in text
+    assert "met |" in text  # 5 m: every controller holds that
+    assert "mean `energy_per_m_j` ≤ 1.05 × `los-short`" in text
+    assert imread(tmp_path / "docs" / "results_steer.png")[..., :3].std() > 0.05
+    assert "](results_steer.png)" in text
+    new = readme.read_text()
+    assert new.startswith("# title\n\n## Results\n\n" + BEGIN) and new.endswith(
+        END + "\n\n## After\n"
+    )
+    assert "stale table" not in new and "](docs/results_steer.png)" in new
+    doc = json.loads((tmp_path / "reports" / "steer" / "metrics.json").read_text())
+    assert list(doc["controllers"]) == ["policy", "los", "los-short"]
+    assert len(doc["scenarios"]) == 3
+
+
+def test_verdicts_respect_the_interval():
+    target = Target("convergence_time_s", "median", max=20.0)
+    assert judge([10.0, 11.0, 12.0, 13.0], None, target)["verdict"] == "met"
+    assert judge([30.0, 31.0, 32.0, 33.0], None, target)["verdict"] == "missed"
+    assert judge([10.0, 30.0, 12.0, 33.0], None, target)["verdict"] == "not resolved"
+    # A median counts an episode that never converged as the worst.
+    judged = judge([10.0] + [None] * 9, None, target)
+    assert math.isinf(judged["value"]) and judged["verdict"] == "missed"
+    ratio = Target("convergence_time_s", "median", max_ratio=0.75, of="los")
+    judged = judge([10.0, 10.5, 11.0, 9.5], [20.0, 21.0, 22.0, 19.0], ratio)
+    assert judged["value"] == pytest.approx(0.5) and judged["verdict"] == "met"
+
+
+BAD_TABLES = {
+    "unknown metric": "columns: [{metric: speed, statistic: mean}]\nruns: {a: {}}\n",
+    "unknown statistic": "columns: [{metric: energy_j, statistic: mode}]\nruns: {a: {}}\n",
+    "no runs": "columns: [{metric: energy_j, statistic: mean}]\nruns: {}\n",
+    "target without bound": (
+        "columns: [{metric: energy_j, statistic: mean}]\n"
+        "runs: {a: {targets: [{metric: energy_j}]}}\n"
+    ),
+    "not YAML": "columns: [\n",
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_TABLES))
+def test_a_bad_table_exits_2_with_one_line(case, tmp_path, capsys):
+    table = tmp_path / "results.yaml"
+    table.write_text(BAD_TABLES[case])
+    assert main(["--table", str(table), "--readme", str(tmp_path / "README.md")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "error" in err, err
+
+
+def test_the_readme_needs_its_markers():
+    with pytest.raises(EvaluationError, match="needs one"):
+        replace_between_markers("no markers", "body", "README.md")
+    assert replace_between_markers(f"a{BEGIN}x{END}b", "new", "R") == f"a{BEGIN}\nnew\n{END}b"
