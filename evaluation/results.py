@@ -169,16 +169,18 @@ def episode_values(results: list[ScenarioResult], controller: str, metric: str) 
     return [e.get(metric) for r in results for e in r.runs[controller].episodes]
 
 
-def _as_numbers(values: list[Any], statistic: str) -> np.ndarray:
-    """A median counts a missing value as +inf (worse than any), a mean leaves it out."""
+def _as_numbers(values: list[Any], statistic: str, metric: str) -> np.ndarray:
+    """A median counts a missing value as worse than any (+inf for a metric where lower is
+    better, -inf otherwise), a mean leaves it out."""
     if statistic == "median":
-        return np.array([math.inf if v is None else float(v) for v in values])
+        worst = -math.inf if METRICS[metric].better == "higher" else math.inf
+        return np.array([worst if v is None else float(v) for v in values])
     return np.array([float(v) for v in values if v is not None])
 
 
-def summary(values: list[Any], statistic: str) -> dict[str, Any]:
-    """The statistic of ``values`` with its 95 % bootstrap interval and n."""
-    x = _as_numbers(values, statistic)
+def summary(values: list[Any], statistic: str, metric: str) -> dict[str, Any]:
+    """The statistic of ``values`` (of ``metric``) with its 95 % bootstrap interval and n."""
+    x = _as_numbers(values, statistic, metric)
     if len(x) == 0:
         return {"value": None, "ci95": None, "n": 0}
     interval = median_interval if statistic == "median" else mean_interval
@@ -192,17 +194,16 @@ def summary(values: list[Any], statistic: str) -> dict[str, Any]:
 def judge(subject: list[Any], baseline: list[Any] | None, target: Target) -> dict[str, Any]:
     """The target's value (the statistic, or its ratio to the baseline's), interval, verdict."""
     if target.max is not None:
-        stat = summary(subject, target.statistic)
+        stat = summary(subject, target.statistic, target.metric)
         threshold, value, ci = target.max, stat["value"], stat["ci95"]
     else:
         threshold = target.max_ratio
-        pairs = [(s, b) for s, b in zip(subject, baseline, strict=True)]
-        if target.statistic == "mean":  # a mean of the pairs where both have a value
+        pairs = list(zip(subject, baseline, strict=True))
+        if target.statistic == "mean":  # the pairs where both have a value
             pairs = [(s, b) for s, b in pairs if s is not None and b is not None]
-        x = _as_numbers([s for s, _ in pairs], "median" if target.statistic == "median" else "mean")
-        y = _as_numbers([b for _, b in pairs], "median" if target.statistic == "median" else "mean")
-        statistic = STATISTICS[target.statistic]
-        value = float(statistic(x) / statistic(y)) if len(x) else None
+        x, y = (_as_numbers([p[i] for p in pairs], target.statistic, target.metric) for i in (0, 1))
+        of = STATISTICS[target.statistic]
+        value = float(of(x) / of(y)) if len(x) else None
         ci = ratio_interval(list(x), list(y), target.statistic) if len(x) else None
     if ci is None:
         verdict = "not resolved"
@@ -236,7 +237,7 @@ def run_section(
     (``figure_link``: the figure's path relative to the page)."""
     header = ["controller", "converged", *(c.label for c in columns)]
     lines = [
-        f"### `{entry.name}`: suite `{entry.suite}`, {outcome['episodes']} episodes",
+        f"### `{entry.name}`: suite `{outcome['suite']}`, {outcome['episodes']} episodes",
         "",
         *(f"{line}." for line in outcome["skipped"]),
         "",
@@ -270,7 +271,7 @@ def figure(path: Path, title: str, results: list[ScenarioResult], columns: tuple
             values = episode_values(results, name, column.metric)
             x = np.array([float(v) for v in values if v is not None])
             ax.plot(k + rng.uniform(-0.15, 0.15, len(x)), x, ".", alpha=0.35, color=f"C{k}")
-            stat = summary(values, column.statistic)
+            stat = summary(values, column.statistic, column.metric)
             if stat["value"] is not None and math.isfinite(stat["value"]):
                 low, high = stat["ci95"] or (stat["value"], stat["value"])
                 high = min(high, np.max(x)) if math.isinf(high) and len(x) else high
@@ -369,7 +370,7 @@ def evaluate_run(
         stats[name] = {"converged": float(np.mean(converged)) if converged else 0.0}
         for column in columns:
             stats[name][column.label] = summary(
-                episode_values(results, name, column.metric), column.statistic
+                episode_values(results, name, column.metric), column.statistic, column.metric
             )
     verdicts = [
         judge(
@@ -382,6 +383,7 @@ def evaluate_run(
     fig = figures / f"results_{entry.name}.png"
     figure(fig, f"{entry.name}, suite {suite}", results, columns)
     return {
+        "suite": suite,
         "episodes": len(scenarios) * args.episodes,
         "skipped": skipped,
         "controllers": stats,
@@ -408,6 +410,11 @@ def _parser() -> argparse.ArgumentParser:
 
         return parse
 
+    def seed(text: str) -> int:
+        if not text.isdigit():
+            raise argparse.ArgumentTypeError(f"must be an integer >= 0 (got {text!r})")
+        return int(text)
+
     p = Parser(
         prog="python -m evaluation.results",
         description="Evaluate the listed pretrained runs against their baselines; write the "
@@ -428,7 +435,7 @@ def _parser() -> argparse.ArgumentParser:
         help="episodes per scenario (default 20)",
     )
     p.add_argument(
-        "--seed", type=int, default=0, metavar="S", help="added to every scenario seed (default 0)"
+        "--seed", type=seed, default=0, metavar="S", help="added to every scenario seed (default 0)"
     )
     p.add_argument(
         "--max-seconds",
