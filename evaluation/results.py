@@ -3,10 +3,11 @@
     python -m evaluation.results [--table FILE] [--runs NAME,...] [--episodes N] [--seed S]
         [--max-seconds T] [--markdown FILE] [--readme FILE] [--figures DIR] [--reports DIR]
 
-The table file (default ``pretrained/results.yaml``, schema in ``evaluation/README.md``) lists the
-statistics shown per controller (``columns``) and, per run folder (paths relative to the
+The table file (default ``pretrained/results.yaml``, schema in ``evaluation/README.md``) lists
+the statistics shown per controller (``columns``) and, per run folder (paths relative to the
 file's folder), the suite it is evaluated on, its baselines (a paper controller's name or a
-gains file, ``evaluate.py --gains``) and its targets. Every run is evaluated like
+gains file, ``evaluate.py --gains``) and its targets (the entries of ``evaluation/seeds.py``'s
+targets files). Every run is evaluated like
 ``evaluate.py --run`` (on the scenarios it was trained for, every controller on the same
 episodes) with ``--episodes`` episodes per scenario; its full report (``metrics.json`` with
 every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
@@ -14,9 +15,12 @@ every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
 - a Markdown table per run: per controller the convergence rate and each column's statistic
   with its 95 % bootstrap interval (``evaluation/statistics.py``); a median counts an episode
   without a value (e.g. never converged) as larger than any other, a mean leaves it out;
-- per target the verdict: ``met`` when the 95 % interval lies at or below the threshold,
-  ``missed`` when it lies above, else ``not resolved``. A target relative to a baseline
-  (``max_ratio``) is judged on the paired bootstrap interval of the ratio of the statistics;
+- per target the verdict of ``evaluation.seeds.verdict``: ``met`` when the 95 % interval lies
+  on the target's side of the threshold, ``missed`` when it lies on the other, else ``not
+  resolved``. One run has no spread over training seeds, so the interval here is the bootstrap
+  over its episodes; a target ``relative_to`` a baseline is judged on the paired bootstrap
+  interval of the ratio of the statistics (the same episodes). Several seeds of a config:
+  ``python -m evaluation.seeds``;
 - one figure per run (every episode's value per controller, the statistic and its interval),
 
 written to ``--markdown`` (default ``docs/results.md``) and between the marker comments
@@ -43,12 +47,11 @@ from evaluation.controllers import Controller, paper_controller, tuned_controlle
 from evaluation.learned import load_run
 from evaluation.report import metrics_document, render_report, write_json
 from evaluation.runner import ScenarioResult, run_suite
+from evaluation.seeds import STATISTICS, Target, parse_targets, seed_statistic, verdict
 from evaluation.statistics import mean_interval, median_interval, ratio_interval
 from evaluation.suites import get_suite, trained_scenarios
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
-STATISTICS = {"mean": np.mean, "median": np.median}
-TARGET_KEYS = {"metric", "statistic", "max", "max_ratio", "of"}
 
 
 @dataclass(frozen=True)
@@ -61,22 +64,6 @@ class Column:
     @property
     def label(self) -> str:
         return f"{self.statistic} `{self.metric}` [{METRICS[self.metric].unit}]"
-
-
-@dataclass(frozen=True)
-class Target:
-    """The policy's ``statistic`` of ``metric`` at most ``max``, or at most ``max_ratio``
-    times the same statistic of the baseline ``of``."""
-
-    metric: str
-    statistic: str
-    max: float | None = None
-    max_ratio: float | None = None
-    of: str | None = None
-
-    def describe(self) -> str:
-        bound = f"{self.max:g}" if self.max is not None else f"{self.max_ratio:g} × `{self.of}`"
-        return f"{self.statistic} `{self.metric}` ≤ {bound}"
 
 
 @dataclass(frozen=True)
@@ -99,24 +86,6 @@ def _metric(value: Any, where: str) -> str:
     if value not in METRICS:
         raise EvaluationError(f"{where}: unknown metric {value!r}; choose from {list(METRICS)}")
     return value
-
-
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise EvaluationError(f"{where}: expected a finite number (got {value!r})")
-    return float(value)
-
-
-def _target(spec: Any, where: str) -> Target:
-    if not isinstance(spec, dict) or set(spec) - TARGET_KEYS or "metric" not in spec:
-        raise EvaluationError(f"{where}: expected {{metric, statistic, max or max_ratio + of}}")
-    metric = _metric(spec["metric"], where)
-    statistic = _statistic(spec.get("statistic", "mean"), where)
-    if ("max" in spec) == ("max_ratio" in spec) or ("max_ratio" in spec) != ("of" in spec):
-        raise EvaluationError(f"{where}: give either max, or max_ratio with of (a baseline)")
-    if "max" in spec:
-        return Target(metric, statistic, max=_number(spec["max"], where))
-    return Target(metric, statistic, max_ratio=_number(spec["max_ratio"], where), of=spec["of"])
 
 
 def load_table(path: Path) -> tuple[tuple[Column, ...], tuple[RunEntry, ...]]:
@@ -151,13 +120,21 @@ def load_table(path: Path) -> tuple[tuple[Column, ...], tuple[RunEntry, ...]]:
         targets = spec.get("targets", [])
         if not isinstance(targets, list):
             raise EvaluationError(f"{where}.targets: expected a list")
+        parsed = tuple(parse_targets(targets, f"{where}.targets"))
+        names = [Path(b).stem if b.endswith(".json") else b for b in baselines]
+        for target in parsed:
+            if target.relative_to is not None and target.relative_to not in names:
+                raise EvaluationError(
+                    f"{where}: target {target.text}: {target.relative_to!r} is not one of its "
+                    f"baselines {names}"
+                )
         runs.append(
             RunEntry(
                 str(name),
                 path.parent / str(spec.get("run", name)),
                 spec.get("suite"),
                 resolved,
-                tuple(_target(t, f"{where}.targets[{k}]") for k, t in enumerate(targets)),
+                parsed,
             )
         )
     return tuple(columns), tuple(runs)
@@ -169,51 +146,52 @@ def episode_values(results: list[ScenarioResult], controller: str, metric: str) 
     return [e.get(metric) for r in results for e in r.runs[controller].episodes]
 
 
-def _as_numbers(values: list[Any], statistic: str, metric: str) -> np.ndarray:
-    """A median counts a missing value as worse than any (+inf for a metric where lower is
-    better, -inf otherwise), a mean leaves it out."""
+def _as_numbers(values: list[Any], statistic: str) -> np.ndarray:
+    """The values a statistic is taken of (``evaluation.seeds.seed_statistic``'s rule: a median
+    counts a missing value as +inf, never reached; a mean leaves it out)."""
     if statistic == "median":
-        worst = -math.inf if METRICS[metric].better == "higher" else math.inf
-        return np.array([worst if v is None else float(v) for v in values])
+        return np.array([math.inf if v is None else float(v) for v in values])
     return np.array([float(v) for v in values if v is not None])
 
 
-def summary(values: list[Any], statistic: str, metric: str) -> dict[str, Any]:
-    """The statistic of ``values`` (of ``metric``) with its 95 % bootstrap interval and n."""
-    x = _as_numbers(values, statistic, metric)
+def summary(values: list[Any], statistic: str) -> dict[str, Any]:
+    """The statistic of ``values`` with its 95 % bootstrap interval over episodes and n."""
+    x = _as_numbers(values, statistic)
     if len(x) == 0:
         return {"value": None, "ci95": None, "n": 0}
     interval = median_interval if statistic == "median" else mean_interval
     return {
-        "value": float(STATISTICS[statistic](x)),
+        "value": seed_statistic(values, statistic),
         "ci95": interval(list(x)),
         "n": int(np.isfinite(x).sum()),
     }
 
 
 def judge(subject: list[Any], baseline: list[Any] | None, target: Target) -> dict[str, Any]:
-    """The target's value (the statistic, or its ratio to the baseline's), interval, verdict."""
-    if target.max is not None:
-        stat = summary(subject, target.statistic, target.metric)
-        threshold, value, ci = target.max, stat["value"], stat["ci95"]
+    """The target's value (the statistic, or its ratio to the baseline's on the same episodes),
+    its 95 % bootstrap interval over episodes (paired for a ratio) and its verdict
+    (``evaluation.seeds.verdict``)."""
+    if target.relative_to is None:
+        stat = summary(subject, target.statistic)
+        value, ci = stat["value"], stat["ci95"]
     else:
-        threshold = target.max_ratio
         pairs = list(zip(subject, baseline, strict=True))
         if target.statistic == "mean":  # the pairs where both have a value
             pairs = [(s, b) for s, b in pairs if s is not None and b is not None]
-        x, y = (_as_numbers([p[i] for p in pairs], target.statistic, target.metric) for i in (0, 1))
-        of = STATISTICS[target.statistic]
-        value = float(of(x) / of(y)) if len(x) else None
+        x, y = (_as_numbers([p[i] for p in pairs], target.statistic) for i in (0, 1))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            value = (
+                float(
+                    seed_statistic(list(x), target.statistic)
+                    / seed_statistic(list(y), target.statistic)
+                )
+                if len(x)
+                else None
+            )
         ci = ratio_interval(list(x), list(y), target.statistic) if len(x) else None
-    if ci is None:
-        verdict = "not resolved"
-    elif ci[1] <= threshold:
-        verdict = "met"
-    elif ci[0] > threshold:
-        verdict = "missed"
-    else:
-        verdict = "not resolved"
-    return {"threshold": threshold, "value": value, "ci95": ci, "verdict": verdict}
+    if value is None:
+        return {"value": None, "ci95": None, "verdict": "not resolved"}
+    return {"value": value, "ci95": ci, "verdict": verdict(ci, value, target)}
 
 
 # ---- output --------------------------------------------------------------------------------
@@ -250,8 +228,8 @@ def run_section(
         lines.append("| " + " | ".join(row) + " |")
     if outcome["targets"]:
         lines += ["", "| target | value [95 % CI] | verdict |", "|---|---|---|"]
-        for target, verdict in zip(entry.targets, outcome["targets"], strict=True):
-            lines.append(f"| {target.describe()} | {_fmt_stat(verdict)} | {verdict['verdict']} |")
+        for target, judged in zip(entry.targets, outcome["targets"], strict=True):
+            lines.append(f"| {target.text} | {_fmt_stat(judged)} | **{judged['verdict']}** |")
     lines += ["", f"![{entry.name}]({figure_link})", ""]
     return "\n".join(lines)
 
@@ -271,7 +249,7 @@ def figure(path: Path, title: str, results: list[ScenarioResult], columns: tuple
             values = episode_values(results, name, column.metric)
             x = np.array([float(v) for v in values if v is not None])
             ax.plot(k + rng.uniform(-0.15, 0.15, len(x)), x, ".", alpha=0.35, color=f"C{k}")
-            stat = summary(values, column.statistic, column.metric)
+            stat = summary(values, column.statistic)
             if stat["value"] is not None and math.isfinite(stat["value"]):
                 low, high = stat["ci95"] or (stat["value"], stat["value"])
                 high = min(high, np.max(x)) if math.isinf(high) and len(x) else high
@@ -325,9 +303,6 @@ def evaluate_run(
     names = [c.name for c in controllers]
     if len(set(names)) < len(names):
         raise EvaluationError(f"{entry.name}: two controllers named alike ({names})")
-    for target in entry.targets:
-        if target.of is not None and target.of not in names[1:]:
-            raise EvaluationError(f"{entry.name}: target of {target.of!r}, not a baseline {names}")
     for line in skipped:
         print(f"{entry.name}: {line}", file=sys.stderr)
     print(
@@ -370,12 +345,12 @@ def evaluate_run(
         stats[name] = {"converged": float(np.mean(converged)) if converged else 0.0}
         for column in columns:
             stats[name][column.label] = summary(
-                episode_values(results, name, column.metric), column.statistic, column.metric
+                episode_values(results, name, column.metric), column.statistic
             )
     verdicts = [
         judge(
             episode_values(results, names[0], t.metric),
-            episode_values(results, t.of, t.metric) if t.of else None,
+            episode_values(results, t.relative_to, t.metric) if t.relative_to else None,
             t,
         )
         for t in entry.targets

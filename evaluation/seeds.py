@@ -121,26 +121,30 @@ def load_targets(path: Path) -> tuple[str, list[Target]]:
         raise EvaluationError(f"{path}: cannot read targets ({exc})") from None
     if not isinstance(raw, dict) or not isinstance(raw.get("targets"), list):
         raise EvaluationError(f"{path}: needs a 'targets' list")
-    subject = raw.get("subject", "policy")
+    return raw.get("subject", "policy"), parse_targets(raw["targets"], f"{path}: targets")
+
+
+def parse_targets(entries: list[Any], where: str) -> list[Target]:
+    """Targets from their entries in a file (``where`` names the list in messages)."""
     targets = []
-    for k, entry in enumerate(raw["targets"]):
-        where = f"{path}: targets[{k}]"
+    for k, entry in enumerate(entries):
+        at = f"{where}[{k}]"
         if not isinstance(entry, dict):
-            raise EvaluationError(f"{where}: must be a mapping")
+            raise EvaluationError(f"{at}: must be a mapping")
         unknown = set(entry) - {"metric", "statistic", "relative_to", "at_most", "at_least"}
         if unknown:
-            raise EvaluationError(f"{where}: unknown key(s) {sorted(unknown)}")
+            raise EvaluationError(f"{at}: unknown key(s) {sorted(unknown)}")
         if entry.get("metric") not in METRICS:
-            raise EvaluationError(f"{where}: metric must be one of {sorted(METRICS)}")
+            raise EvaluationError(f"{at}: metric must be one of {sorted(METRICS)}")
         statistic = entry.get("statistic", "mean")
         if statistic not in STATISTICS:
-            raise EvaluationError(f"{where}: statistic must be one of {STATISTICS}")
+            raise EvaluationError(f"{at}: statistic must be one of {STATISTICS}")
         bounds = [b for b in ("at_most", "at_least") if b in entry]
         if len(bounds) != 1:
-            raise EvaluationError(f"{where}: give exactly one of at_most, at_least")
+            raise EvaluationError(f"{at}: give exactly one of at_most, at_least")
         threshold = entry[bounds[0]]
         if isinstance(threshold, bool) or not isinstance(threshold, int | float):
-            raise EvaluationError(f"{where}: {bounds[0]} must be a number")
+            raise EvaluationError(f"{at}: {bounds[0]} must be a number")
         targets.append(
             Target(
                 entry["metric"],
@@ -150,7 +154,7 @@ def load_targets(path: Path) -> tuple[str, list[Target]]:
                 entry.get("relative_to"),
             )
         )
-    return subject, targets
+    return targets
 
 
 def _read(directory: Path) -> dict[str, Any]:

@@ -11,7 +11,8 @@ import pytest
 from matplotlib.image import imread
 
 from evaluation import EvaluationError
-from evaluation.results import BEGIN, END, Target, judge, main, replace_between_markers
+from evaluation.results import BEGIN, END, judge, main, replace_between_markers
+from evaluation.seeds import Target
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = f"""
@@ -24,8 +25,8 @@ runs:
     suite: paper
     baselines: [los, {{gains}}]
     targets:
-      - {{metric: steady_state_mean_abs_cross_track_m, max: 5.0}}
-      - {{metric: energy_per_m_j, max_ratio: 1.05, of: los-short}}
+      - {{metric: steady_state_mean_abs_cross_track_m, at_most: 5.0}}
+      - {{metric: energy_per_m_j, relative_to: los-short, at_most: 1.05}}
 """
 
 
@@ -46,9 +47,9 @@ def test_results_on_a_tiny_budget(tmp_path, capsys):
     assert "### `steer`: suite `paper`, 3 episodes" in text
     for name in ("policy", "los", "los-short"):
         assert f"| `{name}` |" in text
-    assert "| mean `steady_state_mean_abs_cross_track_m` ≤ 5 |" in text
-    assert "met |" in text  # 5 m: every controller holds that
-    assert "mean `energy_per_m_j` ≤ 1.05 × `los-short`" in text
+    assert "| mean steady_state_mean_abs_cross_track_m <= 5 |" in text
+    assert "**met** |" in text  # 5 m: every controller holds that
+    assert "| mean energy_per_m_j / los-short's <= 1.05 |" in text
     assert imread(tmp_path / "docs" / "results_steer.png")[..., :3].std() > 0.05
     assert "](results_steer.png)" in text
     new = readme.read_text()
@@ -62,14 +63,14 @@ def test_results_on_a_tiny_budget(tmp_path, capsys):
 
 
 def test_verdicts_respect_the_interval():
-    target = Target("convergence_time_s", "median", max=20.0)
+    target = Target("convergence_time_s", "median", 20.0, at_most=True)
     assert judge([10.0, 11.0, 12.0, 13.0], None, target)["verdict"] == "met"
     assert judge([30.0, 31.0, 32.0, 33.0], None, target)["verdict"] == "missed"
     assert judge([10.0, 30.0, 12.0, 33.0], None, target)["verdict"] == "not resolved"
     # A median counts an episode that never converged as the worst.
     judged = judge([10.0] + [None] * 9, None, target)
     assert math.isinf(judged["value"]) and judged["verdict"] == "missed"
-    ratio = Target("convergence_time_s", "median", max_ratio=0.75, of="los")
+    ratio = Target("convergence_time_s", "median", 0.75, at_most=True, relative_to="los")
     judged = judge([10.0, 10.5, 11.0, 9.5], [20.0, 21.0, 22.0, 19.0], ratio)
     assert judged["value"] == pytest.approx(0.5) and judged["verdict"] == "met"
 
@@ -81,6 +82,11 @@ BAD_TABLES = {
     "target without bound": (
         "columns: [{metric: energy_j, statistic: mean}]\n"
         "runs: {a: {targets: [{metric: energy_j}]}}\n"
+    ),
+    "target relative to no baseline": (
+        "columns: [{metric: energy_j, statistic: mean}]\n"
+        f"runs: {{a: {{run: {ROOT / 'pretrained' / 'snake_steer_ppo'}, baselines: [los], "
+        "targets: [{metric: energy_j, relative_to: ilos, at_most: 1}]}}\n"
     ),
     "not YAML": "columns: [\n",
 }
