@@ -6,8 +6,8 @@
 The table file (default ``pretrained/results.yaml``, schema in ``evaluation/README.md``) lists
 the statistics shown per controller (``columns``) and, per run folder (paths relative to the
 file's folder), the suite it is evaluated on, its baselines (a paper controller's name or a
-gains file, ``evaluate.py --gains``) and its targets (the entries of ``evaluation/seeds.py``'s
-targets files). Every run is evaluated like
+gains file, ``evaluate.py --gains``) and its targets (``evaluation/seeds.py``'s targets: a
+targets file, or a list of its entries). Every run is evaluated like
 ``evaluate.py --run`` (on the scenarios it was trained for, every controller on the same
 episodes) with ``--episodes`` episodes per scenario; its full report (``metrics.json`` with
 every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
@@ -47,7 +47,14 @@ from evaluation.controllers import Controller, paper_controller, tuned_controlle
 from evaluation.learned import load_run
 from evaluation.report import metrics_document, render_report, write_json
 from evaluation.runner import ScenarioResult, run_suite
-from evaluation.seeds import STATISTICS, Target, parse_targets, seed_statistic, verdict
+from evaluation.seeds import (
+    STATISTICS,
+    Target,
+    load_targets,
+    parse_targets,
+    seed_statistic,
+    verdict,
+)
 from evaluation.statistics import mean_interval, median_interval, ratio_interval
 from evaluation.suites import get_suite, trained_scenarios
 
@@ -118,9 +125,12 @@ def load_table(path: Path) -> tuple[tuple[Column, ...], tuple[RunEntry, ...]]:
             raise EvaluationError(f"{where}.baselines: expected a list of names or gains files")
         resolved = tuple(str(path.parent / b) if b.endswith(".json") else b for b in baselines)
         targets = spec.get("targets", [])
-        if not isinstance(targets, list):
-            raise EvaluationError(f"{where}.targets: expected a list")
-        parsed = tuple(parse_targets(targets, f"{where}.targets"))
+        if isinstance(targets, str):  # a targets file of evaluation.seeds
+            parsed = tuple(load_targets(path.parent / targets)[1])
+        elif isinstance(targets, list):
+            parsed = tuple(parse_targets(targets, f"{where}.targets"))
+        else:
+            raise EvaluationError(f"{where}.targets: expected a list or a targets file")
         names = [Path(b).stem if b.endswith(".json") else b for b in baselines]
         for target in parsed:
             if target.relative_to is not None and target.relative_to not in names:

@@ -9,8 +9,4 @@ runs:
   snake_steer_ppo:                  # steering track: PPO sets phi_0 only (LOS's authority)
     suite: randomized               # held-out random starts, 0.5-3 m, headings within +-100 deg
     baselines: [los, ../baselines/tuned/steering/los-tuned.json]
-    targets:                        # as in evaluation/seeds.py's targets files
-      - {metric: convergence_time_s, statistic: median, relative_to: los, at_most: 0.75}
-      - {metric: convergence_time_s, statistic: median, relative_to: los-tuned, at_most: 1.0}
-      - {metric: steady_state_mean_abs_cross_track_m, statistic: mean, at_most: 0.02}
-      - {metric: energy_per_m_j, statistic: mean, relative_to: los, at_most: 1.05}
+    targets: ../configs/targets/snake_steer.yaml   # evaluation/seeds.py's targets file

@@ -105,3 +105,18 @@ def test_the_readme_needs_its_markers():
     with pytest.raises(EvaluationError, match="needs one"):
         replace_between_markers("no markers", "body", "README.md")
     assert replace_between_markers(f"a{BEGIN}x{END}b", "new", "R") == f"a{BEGIN}\nnew\n{END}b"
+
+
+def test_targets_may_be_an_evaluation_seeds_targets_file(tmp_path):
+    from evaluation.results import load_table
+
+    (tmp_path / "targets.yaml").write_text(
+        "targets:\n  - {metric: energy_j, statistic: median, relative_to: los, at_most: 1.1}\n"
+    )
+    (tmp_path / "results.yaml").write_text(
+        "columns: [{metric: energy_j, statistic: mean}]\n"
+        "runs: {a: {baselines: [los], targets: targets.yaml}}\n"
+    )
+    _, (run,) = load_table(tmp_path / "results.yaml")
+    assert run.targets == (Target("energy_j", "median", 1.1, True, "los"),)
+    assert run.run == tmp_path / "a" and run.baselines == ("los",)
