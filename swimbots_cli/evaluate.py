@@ -93,6 +93,12 @@ def _parser(prog: str) -> argparse.ArgumentParser:
         "controller; none for --controller)",
     )
     p.add_argument(
+        "--no-baseline",
+        action="store_true",
+        help="run the subject alone (e.g. each training seed of a claim whose baselines run "
+        "once, in another evaluation of the same episodes: python -m evaluation.seeds)",
+    )
+    p.add_argument(
         "--env",
         metavar="ID",
         help="env of a --model outside a run folder (default: the one env whose default "
@@ -205,7 +211,11 @@ def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -
         from envs.snake.task import physics_overrides
 
         env_kwargs = {**env_kwargs, **physics_overrides(args.physics)}
-    if tuned and not args.controller:  # the tuned controller is the baseline
+    if args.no_baseline:
+        if args.baseline is not None or (tuned and not args.controller):
+            raise EvaluationError("--no-baseline: drop --baseline (and a baseline's --gains)")
+        baseline = None
+    elif tuned and not args.controller:  # the tuned controller is the baseline
         if args.baseline is not None:
             raise EvaluationError("--gains with --run/--model is the baseline: drop --baseline")
         baseline = tuned

@@ -188,6 +188,11 @@ def test_policy_vs_baseline_end_to_end(tiny_run, tmp_path, capsys):
     assert "Lower is better" in summary and "higher is better" in summary
     for path in doc["files"]["plots"].values():
         assert imread(out / path)[..., :3].std() > 0.05
+    alone = tmp_path / "alone"
+    code, err = run_cli([*argv, "--max-seconds", "2", "--no-baseline", "--out", str(alone)], capsys)
+    assert code == 0, err
+    doc = load_metrics(alone)
+    assert set(doc["results"]) == {"policy"} and doc["baseline"] is None
     every = tmp_path / "all-gaits"
     code, err = run_cli([*argv, "--max-seconds", "2", "--all-gaits", "--out", str(every)], capsys)
     assert code == 0, err
@@ -254,6 +259,7 @@ BAD_INPUTS = {
     "no subject": ["--suite", "paper"],
     "two subjects": ["--controller", "los", "--model", "x.zip"],
     "all gaits for a paper controller": ["--controller", "los", "--all-gaits"],
+    "no baseline and a baseline": ["--controller", "los", "--baseline", "ilos", "--no-baseline"],
     "unknown env of a model": ["--model", "{model_zip}", "--env", "Pond-v9"],
 }
 
