@@ -49,6 +49,32 @@ SUITES = {
             for k in range(10)
         ]
     ),
+    # The same held-out random courses and starts with sensing on (as courses-sensing).
+    "randomized-sensing": numbered(
+        [
+            (
+                f"random-{k:02d}-sensing",
+                {**_FIXED, "course": "random", "random_start": True, "sensors": True},
+            )
+            for k in range(10)
+        ]
+    ),
+    # The line under sensing from both start headings, 1 m left of it: 45 deg away from the
+    # line and 45 deg towards it (issue 12's straight-line criterion).
+    "line-headings-sensing": numbered(
+        [
+            (
+                f"line-sensing{heading:+d}",
+                {
+                    **_FIXED,
+                    **scenario_kwargs("line"),
+                    "start_heading_deg": heading,
+                    "sensors": True,
+                },
+            )
+            for heading in (45, -45)
+        ]
+    ),
 }
 
 ROBOT = Robot(
