@@ -111,8 +111,24 @@ def test_segment_switching_follows_the_course():
 def test_leaving_the_corridor_terminates():
     env = BatoidWaypointEnv(course="line", start_cross_track=2.0, corridor_half_width=1.5)
     env.reset(seed=0)
-    _, _, terminated, truncated, info = env.step(np.zeros(4, dtype=np.float32))
+    _, reward, terminated, truncated, info = env.step(np.zeros(4, dtype=np.float32))
     assert terminated and not truncated and info["left_corridor"] and not info["completed"]
+    assert info["reward_terms"]["corridor"] == 0.0  # corridor_penalty is off by default
+    penalized = BatoidWaypointEnv(
+        course="line", start_cross_track=2.0, corridor_half_width=1.5, corridor_penalty=7.0
+    )
+    penalized.reset(seed=0)
+    _, penalized_reward, *_, penalized_info = penalized.step(np.zeros(4, dtype=np.float32))
+    assert penalized_info["left_corridor"] and penalized_info["reward_terms"]["corridor"] == -7.0
+    assert penalized_reward == pytest.approx(reward - 7.0)
+
+
+def test_the_corridor_penalty_applies_only_on_leaving():
+    env = BatoidWaypointEnv(course="line", corridor_penalty=7.0)
+    env.reset(seed=0)
+    for _ in range(20):
+        _, _, terminated, _, info = env.step(np.zeros(4, dtype=np.float32))
+        assert not terminated and info["reward_terms"]["corridor"] == 0.0
 
 
 def test_divergence_terminates_with_flag_and_no_nan():

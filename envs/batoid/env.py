@@ -79,7 +79,12 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``cross_track`` | -abs(cross-track) * control_period [m s] | ``cross_track_weight`` (1) |
     | ``energy`` | -input energy of both flappers this step [J] (cycle-mean input power of the commanded gait, :mod:`envs.batoid.actuator`, tabulated; force mode: the gait the thrust map inverts the forces to) | ``energy_weight`` (0.01) |
     | ``completion`` | 1 on the step that completes the course | ``completion_bonus`` (10) |
+    | ``corridor`` | -1 on the step that leaves the corridor (abs(cross-track) > ``corridor_half_width``, not completed) | ``corridor_penalty`` (0: off) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
+
+    With negative terms outweighing the progress (a large ``energy_weight`` or
+    ``cross_track_weight``), ending an episode early pays; ``corridor_penalty`` makes leaving
+    the corridor to end it cost (``configs/batoid_sensing_ppo.yaml``).
 
     ## Starting state
     At rest, ``start_cross_track`` (1 m) off the first leg and ``start_heading_deg`` (45 deg)

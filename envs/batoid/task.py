@@ -83,6 +83,7 @@ class BatoidTaskConfig:
     energy_weight: float = 0.01
     completion_bonus: float = 10.0
     divergence_penalty: float = 10.0
+    corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
@@ -145,6 +146,7 @@ class BatoidTaskConfig:
             "energy_weight",
             "completion_bonus",
             "divergence_penalty",
+            "corridor_penalty",
         )
         require_numbers(self, weights, 0.0, strict=False)
         try:
@@ -488,6 +490,9 @@ class BatoidWaypointTask(PathTask):
             "cross_track": (-cfg.cross_track_weight * self.control_period) * np.abs(m["cross"]),
             "energy": -cfg.energy_weight * step_energy,
             "completion": cfg.completion_bonus * completed,
+            # The step that ends the episode by leaving the corridor (episode_ends' rule).
+            "corridor": -cfg.corridor_penalty
+            * ((np.abs(m["cross"]) > cfg.corridor_half_width) & ~completed),
         }
 
     def observe(self, m: dict[str, np.ndarray]) -> np.ndarray:
