@@ -62,3 +62,26 @@ def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> No
     assert [s.overrides["commanded_speed"] for s in SUITES["gait-modulation"]] == list(
         GAIT_TRACK_SPEEDS
     )
+
+
+def test_pretrained_sensing_policy_finishes_the_line_from_both_headings() -> None:
+    """The shipped batoid run under sensing (it observes the EKF's estimate; actuator errors
+    on) loads like ``evaluate.py --run`` does and finishes ``line`` from 1 m off at +45 and
+    -45 deg within 100 s (the time limit is 160 s; held-out seeds 100000 and 100001, the first
+    episode of the ``line-headings-sensing`` suite; measured 76.8 and 78.3 s, and 56-94 s
+    over that suite's first 10 episodes each, against LQR-on-the-estimate's 83 and 103 s)."""
+    import gymnasium as gym
+
+    from agents.rollout import rollout
+    from evaluation.learned import load_run
+    from robots import robot_for_env
+
+    root = CONFIGS[0].parent.parent
+    learned = load_run(root / "pretrained/batoid_sensing_ppo")
+    assert learned.env_kwargs["sensors"] is True
+    for scenario in robot_for_env("BatoidWaypoint-v0").suites["line-headings-sensing"]:
+        env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **scenario.overrides})
+        policy = learned.controller.make_policy(env)
+        metrics = rollout(env, policy, seed=scenario.seed).env_metrics
+        assert metrics["completed"], scenario.name
+        assert metrics["time_to_finish_s"] < 100.0, (scenario.name, metrics["time_to_finish_s"])
