@@ -12,6 +12,22 @@
 # - energy counts: energy_weight 0.45 per J (batoid_ppo.yaml: 0.01, negligible beside 10 per
 #   metre of progress), cross_track_weight 2, and corridor_penalty 50 so that, with these
 #   negative terms, leaving the corridor is no way to end a bad episode early.
+# Results (2026-12-15; seeds 0-4, one at a time: train.py --config batoid_sensing_ppo --set
+# experiment.seed=S; training 224-334 s wall, 225-235 s CPU per seed; each evaluated with
+# evaluate.py --run RUN --suite courses-sensing --episodes 20 (and randomized-sensing
+# --episodes 2, line-headings-sensing --episodes 10), aggregated by python -m evaluation.seeds
+# --targets configs/targets/batoid_sensing.yaml): mean over seeds [95 % t interval] against
+# LQR on the estimate on the same held-out episodes,
+#   courses-sensing:    completed 0.88 [0.78, 0.98] (LQR 0.85)            target 1: missed
+#                       overshoot 0.87 [0.54, 1.20] x LQR's (0.79 vs 0.91 m)  <= 0.5: missed
+#                       energy 0.78 [0.61, 0.95] x (4.12 vs 5.30 J/m)     <= 0.9: not resolved
+#                       time to finish 0.82 [0.73, 0.91] x (158 vs 192 s) <= 1: met
+#   randomized-sensing: completed 0.95 (LQR 0.95); overshoot 0.71 [0.60, 0.82] x: missed;
+#                       energy 0.69 [0.62, 0.76] x: met; time 0.75 [0.68, 0.82] x: met
+#   line, +-45 deg:     steady mean |e| 0.43 [0.23, 0.64] m (LQR 0.31 m)  < 0.1 m: missed
+# The square is where seeds disagree (completed 0.40-0.95); the energy saving is
+# accelerate-and-coast, which the quasi-steady thrust map makes cheap. What was tried and why
+# the misses: docs/sensing.md#learning-under-sensing.
 experiment:
   name: batoid_sensing_ppo
   seed: 0
