@@ -1,21 +1,20 @@
 # Steering track (issue 11): PPO sets only the joint offset phi_0 of the paper's lateral
 # undulation (alpha 30 deg, omega 120 deg/s, delta 40 deg) -- exactly LOS's authority -- and is
-# compared with paper-gain LOS on held-out random starts:
+# compared with paper-gain and tuned LOS (baselines/tuned/steering/) on held-out random starts:
 #   .venv/bin/python evaluate.py --run runs/snake_steer_ppo/latest --suite randomized --episodes 20
-# Target: median convergence time <= 0.75x LOS (LOS: 21.8 s), steady mean |p_y| <= 0.02 m (LOS:
-# 0.0116 m), energy per metre <= 1.05x LOS (LOS: 59.2 J/m).
-# STATUS: NOT yet at the target. Seed 0 (pretrained/snake_steer_ppo), held-out randomized suite,
-# --episodes 20 (200 episodes): converges in every episode, steady mean |p_y| 0.0095 m (LOS
-# 0.0116 m: target met), but median convergence 31.5 s (1.44x LOS's 21.8 s) and 344 J/m (5.8x):
-# with cross_track_weight 10 the policy holds the path by chattering phi_0, which the energy
-# term (0.02 per J) does not price high enough. Tried since (seed 0, same budget, same
-# held-out evaluation): energy_weight 0.2 never converges (0/20, 180 J/m); the phi_0 rate
-# penalty action_rate_weight 20 (5) stops the chattering but settles 0.111 m (0.118 m) off the
-# path, just outside the 0.1 m band: 62 % of episodes enter it only near the end (~118 s), 0 %
-# with weight 5; 497 J/m (~2,400 J/m): worse. Next: an in-band bonus, a smaller initial action
-# std (log_std_init), several seeds.
-# Cost: 300k steps take ~3 min of one idle core (3.2k steps/s) (the PPO updates dominate the
-# env's own 8.8k steps per CPU-second with 64 robots); on a loaded machine several times more.
+# Five seeds and the claim over them (docs/learning.md, docs/results.md):
+#   train.py --config configs/snake_steer_ppo.yaml --set experiment.seed=K   (K = 0..4)
+#   evaluate.py --run <seed K's run> --suite randomized --episodes 20 --no-baseline --out EVAL_K
+#   evaluate.py --controller los --gains baselines/tuned/steering/los-tuned.json \
+#       --suite randomized --episodes 20 --out REF
+#   python -m evaluation.seeds --targets configs/targets/snake_steer.yaml --reference REF EVAL_*
+# Targets (configs/targets/snake_steer.yaml): converges in every episode, median convergence
+# <= 0.75x paper LOS and < tuned LOS, steady mean |p_y| <= 0.02 m, energy per metre <= 1.05x LOS.
+# RESULT: see docs/results.md (the five-seed table) -- SEEDS_RESULT
+# How this config came about (reward terms, the observation cut, PPO's step size): docs/learning.md.
+# Cost: 2M steps; 520 s for seed 0 on 2 cores shared with four other training jobs (3.9k
+# steps/s). A 300k-step screening run of the same env and network ran at 9.0k steps/s with two
+# other jobs, which puts 2M steps near 4 min on an idle machine.
 experiment:
   name: snake_steer_ppo
   seed: 0
@@ -26,10 +25,17 @@ env:
     action_mode: gait
     modulate_frequency: false       # omega fixed: steering only, LOS's authority
     phi0_max_deg: 30.0              # the same saturation as LOS (phi_0,max)
+    # LOS's information (p_y, theta_bar) plus the CM velocity and the last command; not the
+    # gait phase nor the joint angles, with which PPO learns to swing phi_0 with the gait
+    # cycle (faster, at several times the energy).
+    observation_fields: [cross_track_error, heading_error, path_velocity, previous_action]
     max_episode_seconds: 60.0       # convergence takes ~20 s, the rest teaches holding the path
     start_offset_range: [0.5, 3.0]  # m, random side: the evaluation's randomized distribution
     start_heading_max_deg: 100.0
     cross_track_weight: 10.0        # 10 x |p_y| per second: holding the path outweighs progress
+    out_of_band_weight: 2.0         # 2 per second outside the 0.1 m band: prices convergence time
+    on_path_weight: 2.0             # up to 2 per second within ~5 cm of the path
+    energy_weight: 0.05             # per J: the approach's turning costs energy
   n_envs: 64                        # one batched simulator: 64 robots cost ~4x less per step than 16
   vectorization: native
   normalize:
@@ -39,14 +45,15 @@ algo:
   name: ppo
   net_arch: [64, 64]
   ppo:
-    n_steps: 32                     # 64 x 32 = 2048 samples per update: many updates per minute
-    batch_size: 512
+    n_steps: 128                    # 64 x 128 = 8192 samples per update
+    batch_size: 2048
     n_epochs: 10
-    learning_rate: 1.0e-3
+    learning_rate: 3.0e-4           # 1e-3 with 2048-sample updates drifted into phi_0 chatter
     gamma: 0.99                     # 0.1 s steps: horizon ~10 s
+    log_std_init: -1.0              # exploration std 0.37 (11 deg of phi_0): noise costs torque
 train:
-  total_timesteps: 300000
-  checkpoint_interval: 100000
-  eval_interval: 1000000           # no periodic evaluation (the end-of-run one still runs):
+  total_timesteps: 2000000
+  checkpoint_interval: 500000
+  eval_interval: 10000000           # no periodic evaluation (the end-of-run one still runs):
   eval_scenarios: [lateral-parallel-1.8]  # evaluate.py --suite randomized is the measure
   device: cpu

@@ -8,7 +8,9 @@ seeds: the seeds are the independent replicates of a training claim), the same s
 every baseline on those episodes (baselines do not learn: one value), and the ratio
 subject / baseline per seed with its interval. A target (a ``--targets`` YAML file) is
 ``met`` when the whole interval is on its side of the threshold, ``missed`` when the whole
-interval is on the other side, else ``not resolved`` (more seeds needed)::
+interval is on the other side, else ``not resolved`` (more seeds needed); a claim about every
+episode (a rate at 1, e.g. ``converged at_least 1``) is ``met`` only if no episode of any seed
+failed::
 
     python -m evaluation.seeds --targets configs/targets/snake_steer.yaml --out DIR EVAL_DIR...
 
@@ -89,6 +91,25 @@ def mean_interval_over_seeds(values: list[float]) -> tuple[float, list[float] | 
         return mean, None
     half = stats.t.ppf(0.5 + CONFIDENCE / 2, len(x) - 1) * np.std(x, ddof=1) / math.sqrt(len(x))
     return mean, [mean - float(half), mean + float(half)]
+
+
+def at_rate_bound(target: Target) -> bool:
+    """A claim about *every* episode: a rate metric (unit "-", values in [0, 1]) held at 1 or 0."""
+    rate = METRICS[target.metric].unit == "-"
+    return (
+        rate
+        and not target.relative_to
+        and (
+            (not target.at_most and target.threshold == 1.0)
+            or (target.at_most and target.threshold == 0.0)
+        )
+    )
+
+
+def observed_verdict(values: list[float], target: Target) -> str:
+    """A rate target at its bound is a count, not an estimate: ``met`` if every seed's rate is
+    at the bound (no episode failed), else ``missed`` (one failed)."""
+    return "met" if all(v == target.threshold for v in values) else "missed"
 
 
 def verdict(interval: list[float] | None, value: float, target: Target) -> str:
@@ -253,7 +274,9 @@ def aggregate(
                 "per_seed": values,
                 "mean": mean,
                 "ci95": interval,
-                "verdict": verdict(interval, mean, target),
+                "verdict": observed_verdict(values, target)
+                if at_rate_bound(target)
+                else verdict(interval, mean, target),
             }
         )
     return out

@@ -81,6 +81,22 @@ def test_a_reference_evaluation_adds_its_controllers_as_baselines(tmp_path):
     assert out["targets"][0]["verdict"] == "met"  # identical seeds: a zero-width interval
 
 
+def test_an_every_episode_target_is_missed_by_one_failed_episode(tmp_path):
+    """converged at_least 1: a t interval could reach past 1; one failure decides instead."""
+    times = [[10.0, 11.0], [10.0, None], [12.0, 11.0]]
+    documents = [_document(t, [20.0, 22.0], 60.0) for t in times]
+    for doc in documents:
+        for e in doc["results"]["policy"]["random-00"]["episodes"]:
+            e["converged"] = e["convergence_time_s"] is not None
+    target = Target("converged", "mean", 1.0, at_most=False)
+    out = aggregate(_write(tmp_path, documents), "policy", [target], ())
+    assert out["targets"][0]["per_seed"] == [1.0, 0.5, 1.0]
+    assert out["targets"][0]["verdict"] == "missed"
+    (tmp_path / "ok").mkdir()
+    fine = aggregate(_write(tmp_path / "ok", [documents[0]] * 2), "policy", [target], ())
+    assert fine["targets"][0]["verdict"] == "met"
+
+
 @pytest.mark.parametrize(
     ("interval", "at_most", "expected"),
     [
