@@ -5,8 +5,18 @@ columns:
   - {metric: convergence_time_s, statistic: median}
   - {metric: steady_state_mean_abs_cross_track_m, statistic: mean}
   - {metric: energy_per_m_j, statistic: mean}
+  - {metric: time_to_finish_s, statistic: mean}          # batoid courses
+  - {metric: mean_corner_overshoot_m, statistic: mean}   # batoid courses
 runs:
   snake_steer_ppo:                  # steering track: PPO sets phi_0 only (LOS's authority)
     suite: randomized               # held-out random starts, 0.5-3 m, headings within +-100 deg
     baselines: [los, ../baselines/tuned/steering/los-tuned.json]
     targets: ../configs/targets/snake_steer.yaml   # evaluation/seeds.py's targets file
+  snake_current_ppo:                # current track: the steering policy trained in currents
+    suite: randomized-current       # held-out random starts in 0.05-0.07 m/s cross currents
+    baselines: [ilos, ../baselines/tuned/current/ilos-tuned.json]
+    targets: ../configs/targets/snake_current.yaml
+  batoid_sensing_ppo:               # batoid under sensing: the policy and LQR see the EKF estimate
+    suite: courses-sensing          # line, square, zigzag with sensors and actuator errors on
+    baselines: [lqr]
+    targets: ../configs/targets/batoid_sensing.yaml
