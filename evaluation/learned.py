@@ -104,6 +104,18 @@ def _learned(
     return LearnedPolicy(controller, dict(env_kwargs), label)
 
 
+def _learned_from_run(model_path: Path, config: Config) -> LearnedPolicy:
+    """The model at ``model_path`` on the env, algorithm and residual base of its run's config."""
+    return _learned(
+        model_path,
+        config.env.id,
+        config.env.kwargs,
+        config.algo.name,
+        config.experiment.name,
+        config.env.residual_base(),
+    )
+
+
 def load_run(run_dir: Path) -> LearnedPolicy:
     """The policy of a training run folder, on the env it was trained for."""
     try:
@@ -117,14 +129,7 @@ def load_run(run_dir: Path) -> LearnedPolicy:
     if folder is None:
         raise EvaluationError(f"{run_dir}: no model (no complete final/ nor checkpoint)")
     model_path = folder / MODEL_FILE
-    return _learned(
-        model_path,
-        config.env.id,
-        config.env.kwargs,
-        config.algo.name,
-        config.experiment.name,
-        config.env.residual_base(),
-    )
+    return _learned_from_run(model_path, config)
 
 
 def _run_config_of(model_path: Path) -> Path | None:
@@ -166,11 +171,4 @@ def load_model(model_path: Path, env_id: str | None = None) -> LearnedPolicy:
     config = _read_config(config_path)
     if env_id is not None and env_id != config.env.id:
         raise EvaluationError(f"{model_path}: its run was trained on {config.env.id}, not {env_id}")
-    return _learned(
-        model_path,
-        config.env.id,
-        config.env.kwargs,
-        config.algo.name,
-        config.experiment.name,
-        config.env.residual_base(),
-    )
+    return _learned_from_run(model_path, config)

@@ -43,6 +43,7 @@ import yaml
 
 from envs.common.metrics import METRICS
 from evaluation import EvaluationError
+from evaluation.arguments import OneLineParser, nonnegative_int, positive
 from evaluation.controllers import Controller, paper_controller, tuned_controller
 from evaluation.learned import load_run
 from evaluation.report import metrics_document, render_report, write_json
@@ -382,28 +383,8 @@ def evaluate_run(
 
 
 def _parser() -> argparse.ArgumentParser:
-    class Parser(argparse.ArgumentParser):
-        def error(self, message: str):  # one line, no usage block
-            self.exit(2, f"{self.prog}: error: {message}\n")
 
-    def positive(kind):
-        def parse(text: str):
-            try:
-                value = kind(text)
-            except ValueError:
-                raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-            if not (math.isfinite(value) and value > 0):
-                raise argparse.ArgumentTypeError(f"must be a finite number > 0 (got {text})")
-            return value
-
-        return parse
-
-    def seed(text: str) -> int:
-        if not text.isdigit():
-            raise argparse.ArgumentTypeError(f"must be an integer >= 0 (got {text!r})")
-        return int(text)
-
-    p = Parser(
+    p = OneLineParser(
         prog="python -m evaluation.results",
         description="Evaluate the listed pretrained runs against their baselines; write the "
         "results table (docs/results.md, README.md) and figures.",
@@ -423,7 +404,11 @@ def _parser() -> argparse.ArgumentParser:
         help="episodes per scenario (default 20)",
     )
     p.add_argument(
-        "--seed", type=seed, default=0, metavar="S", help="added to every scenario seed (default 0)"
+        "--seed",
+        type=nonnegative_int,
+        default=0,
+        metavar="S",
+        help="added to every scenario seed (default 0)",
     )
     p.add_argument(
         "--max-seconds",

@@ -23,39 +23,15 @@ with ``--video``, ``videos/<controller>-<scenario>.gif`` to ``--out`` (default
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
 
 from agents.stopping import StopRequest
+from evaluation.arguments import OneLineParser, nonnegative_int, positive
 
 FRAME_EVERY = 5  # video: every 5th control step ...
 GIF_FPS = 10  # ... played at 10 frames/s (5x real time at the 0.1 s control period)
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, no usage block
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _positive(kind):
-    def parse(text: str):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not (math.isfinite(value) and value > 0):
-            raise argparse.ArgumentTypeError(f"must be a finite number > 0 (got {text})")
-        return value
-
-    return parse
-
-
-def _nonnegative_int(text: str) -> int:
-    if not text.isdigit():
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0 (got {text!r})")
-    return int(text)
 
 
 def _suites_help() -> str:
@@ -71,7 +47,7 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     from evaluation.controllers import paper_controller_names
 
     controllers = paper_controller_names()
-    p = _Parser(
+    p = OneLineParser(
         prog=prog,
         description="Learned policies and the papers' controllers side by side: metrics.json, "
         "report.md and plots (schema: evaluation/README.md).",
@@ -128,21 +104,21 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--episodes",
-        type=_positive(int),
+        type=positive(int),
         default=1,
         metavar="N",
         help="episodes per scenario (default 1)",
     )
     p.add_argument(
         "--seed",
-        type=_nonnegative_int,
+        type=nonnegative_int,
         default=0,
         metavar="S",
         help="added to every scenario seed (default 0)",
     )
     p.add_argument(
         "--max-seconds",
-        type=_positive(float),
+        type=positive(float),
         metavar="T",
         help="cap every episode at T simulated seconds (quick looks and tests)",
     )
