@@ -31,6 +31,7 @@ from envs.common.metrics import aggregate
 from envs.snake.randomization import RANDOMIZED
 from envs.snake.task import SnakeTaskConfig
 from evaluation import EvaluationError
+from evaluation.arguments import OneLineParser
 from evaluation.controllers import Controller, paper_controller
 from evaluation.runner import run_suite
 from evaluation.suites import get_suite
@@ -216,7 +217,7 @@ def _group(text: str) -> tuple[str, ...]:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(
+    p = OneLineParser(
         prog="python -m evaluation.robustness",
         description="LOS and a learned snake policy against fluid-coefficient error.",
     )
