@@ -13,13 +13,16 @@
 # steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
 # Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the
 # front's (<= 19.5, 36.3, 51.4 J/m).
-# STATUS: pipeline only, NOT trained to the target. Smoke run, seed 0, 100k steps (21 s at
-# 4.7k steps/s): on the gait-modulation suite (--episodes 3, --max-seconds 60) the mean
-# abs(speed_error_frac) fell from 0.55 (26k steps) to 0.32 (100k), but the policy does not yet
-# reach the path (steady mean |p_y| 0.3-1.3 m, 0/15 converged at 120 s) and spends 135-157 J/m.
-# The steering track needed 300k steps to follow the path; full runs and seeds are to be done.
-# env.residual: los-sweep (the agent corrects the classical answer) runs too; at 100k steps
-# with the default residual_scale 0.5 its corrections still push the robot ~0.5 m off the path.
+# STATUS: NOT at the targets; one seed (pretrained/snake_gait_ppo, seed 0, 2M steps, the
+# steering track's PPO settings and observation cut plus the command fields), on the
+# gait-modulation suite with --episodes 5 (15 episodes) beside los-sweep:
+#   v* [m/s]   speed error      steady |p_y|     steady J/m (los-sweep)   converged
+#   0.045      -2.6 %           0.068 m          20.6 (21.7)              5/5, median 41.9 s (73.3)
+#   0.100      -27.8 %          0.046 m          40.0 (39.8)              5/5, median 14.3 s (26.1)
+#   0.155      -11.6 %          0.010 m          55.8 (57.0)              5/5, median 22.9 s (23.6)
+# It follows the path and converges sooner than los-sweep, but swims 3-28 % below v*, so its
+# energy per metre is not comparable at v* (the front rises with speed). Only the slowest speed
+# is within 5 %; steady |p_y| <= 0.03 m holds at the fastest only. Five seeds: not done.
 experiment:
   name: snake_gait_ppo
   seed: 0
@@ -41,6 +44,12 @@ env:
     speed_weight: 50.0                 # 1 cm/s of speed error costs 0.5 per second
     cross_track_weight: 10.0           # as the steering track: hold the path
     energy_weight: 0.1                 # 10 % of 40 J/m at 0.1 m/s is 0.04 per second
+    out_of_band_weight: 2.0            # as the steering track: prices convergence time
+    on_path_weight: 2.0                # as the steering track: steep within ~5 cm of the path
+    # The steering track's observation cut (docs/learning.md) plus the command and the speed
+    # it is compared with.
+    observation_fields: [cross_track_error, heading_error, path_velocity, previous_action,
+                         commanded_speed, filtered_path_speed]
   n_envs: 64
   vectorization: native
   normalize:
@@ -50,13 +59,14 @@ algo:
   name: ppo
   net_arch: [64, 64]
   ppo:
-    n_steps: 32                        # 64 x 32 = 2048 samples per update
-    batch_size: 512
+    n_steps: 128                       # 64 x 128 = 8192 samples per update (docs/learning.md)
+    batch_size: 2048
     n_epochs: 10
-    learning_rate: 1.0e-3
+    learning_rate: 3.0e-4
     gamma: 0.99
+    log_std_init: -1.0
 train:
-  total_timesteps: 300000
+  total_timesteps: 2000000
   checkpoint_interval: 100000
   eval_interval: 1000000               # no periodic evaluation (the end-of-run one still runs):
   eval_scenarios: [lateral-parallel-1.8]  # evaluate.py --suite gait-modulation is the measure
