@@ -10,7 +10,12 @@
 #   python -m evaluation.seeds --targets configs/targets/snake_steer.yaml --reference REF EVAL_*
 # Targets (configs/targets/snake_steer.yaml): converges in every episode, median convergence
 # <= 0.75x paper LOS and < tuned LOS, steady mean |p_y| <= 0.02 m, energy per metre <= 1.05x LOS.
-# RESULT: see docs/results.md (the five-seed table) -- SEEDS_RESULT
+# RESULT (docs/results_seeds.md; 5 seeds x the same 200 held-out episodes; mean over seeds
+# [95 % t interval]): converged 1000/1000 (met); median convergence 0.93x paper LOS [0.76, 1.10]
+# (target 0.75x: missed) and 1.22x tuned LOS [1.00, 1.44] (target < 1: not resolved, every seed
+# above 1); steady mean |p_y| 0.0185 m [0.006, 0.031] (target 0.02: not resolved, one seed
+# 0.036 m); energy per metre 1.16x LOS [1.05, 1.27] (target 1.05x: not resolved). Seed 0 is
+# pretrained/snake_steer_ppo (0.86x LOS, 0.0113 m, 1.18x the energy).
 # How this config came about (reward terms, the observation cut, PPO's step size): docs/learning.md.
 # Cost: 2M steps; 520 s for seed 0 on 2 cores shared with four other training jobs (3.9k
 # steps/s). A 300k-step screening run of the same env and network ran at 9.0k steps/s with two
