@@ -54,10 +54,10 @@ def binned_band(runs: list[Path], tag: str, bins: int) -> dict[str, np.ndarray]:
             inside = (index == b) & (steps <= last)
             if inside.any():
                 table[k, b] = values[inside].mean()
-    mean = np.nanmean(table, axis=0)
     n = np.sum(np.isfinite(table), axis=0)
-    with warnings.catch_warnings():  # a bin with one run's value has no spread (NaN, then 0)
+    with warnings.catch_warnings():  # an empty bin has no mean (NaN), one value no spread (0)
         warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(table, axis=0)
         spread = np.nan_to_num(np.nanstd(table, axis=0, ddof=1))
     t = np.array([stats.t.ppf(0.5 + CONFIDENCE / 2, m - 1) if m > 1 else 0.0 for m in n])
     half = t * spread / np.sqrt(np.maximum(n, 1))
