@@ -1,4 +1,5 @@
-# The README's main job: a short PPO run (~2-3 minutes on 2 cores) of the steering track
+# The README's main job: a short PPO run (39 s on an idle 2-core machine, ~4 min beside the
+# test suite) of the steering track
 # (configs/snake_steer_ppo.yaml with a quarter of its steps): the agent steers lateral
 # undulation with the joint offset phi_0 only, LOS's authority; then `evaluate.py` puts it beside
 # LOS on the paper's lateral trials. At this budget it is learning toward LOS, not past it.

@@ -17,9 +17,9 @@
 # 0.036 m); energy per metre 1.16x LOS [1.05, 1.27] (target 1.05x: not resolved). Seed 0 is
 # pretrained/snake_steer_ppo (0.86x LOS, 0.0113 m, 1.18x the energy).
 # How this config came about (reward terms, the observation cut, PPO's step size): docs/learning.md.
-# Cost: 2M steps; 520 s for seed 0 on 2 cores shared with four other training jobs (3.9k
-# steps/s). A 300k-step screening run of the same env and network ran at 9.0k steps/s with two
-# other jobs, which puts 2M steps near 4 min on an idle machine.
+# Cost: 2M steps take 166 s on an idle 2-core machine (12.4k steps/s, measured from a fresh
+# clone; the run reproduces seed 0's numbers), 317-805 s when 2-4 other training jobs share the
+# cores (the five seeds).
 experiment:
   name: snake_steer_ppo
   seed: 0
