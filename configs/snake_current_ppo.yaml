@@ -7,6 +7,14 @@
 #       --baseline ilos --episodes 20
 # Targets: converges in every episode, median convergence <= 0.5x paper-gain ILOS (and below
 # tuned ILOS), steady mean |p_y| <= 0.02 m.
+# STATUS: NOT at the targets; one seed (pretrained/snake_current_ppo, 2M steps, 674 s on shared
+# cores), 200 held-out episodes (docs/results.md): converges in 58 % (paper ILOS 100 %), median
+# convergence 47.2 s (paper ILOS 64.6 s, tuned ILOS 22.1 s), steady mean |p_y| 0.49 m (ILOS
+# 0.019 m): in some right-side currents it settles ~0.5 m off the path -- a memoryless policy
+# has no integral action, and it uses the drift it sees in the CM velocity for some currents
+# only. Tried: training currents up to 0.1 m/s for 3M steps, with cross-track weight 10 or 20:
+# worse (30-episode check: most scenarios 1.4-2.9 m off). Next: a recurrent or frame-stacked
+# observation, training currents concentrated on 0.05-0.07 m/s cross.
 experiment:
   name: snake_current_ppo
   seed: 0
