@@ -214,19 +214,22 @@ class SnakeTaskConfig:
 
     def observation_layout(self) -> ObservationLayout:
         """The observation of the env these arguments make (``observation_fields`` kept)."""
-        return self._observation_selection()[0]
+        return self._observation_selection()[1]
 
-    def _observation_selection(self) -> tuple[ObservationLayout, np.ndarray | None]:
-        """The observation layout and the columns kept of the full one (None: all)."""
+    def _observation_selection(
+        self,
+    ) -> tuple[ObservationLayout, ObservationLayout, np.ndarray | None]:
+        """The full observation layout (what the task computes), the observed one, and the
+        columns it keeps of the full one (None: all)."""
         full = observation_layout(
             self.snake_params().n, len(nominal_action(self)), self.speed_commanded
         )
         if self.observation_fields is None:
-            return full, None
+            return full, full, None
         if isinstance(self.observation_fields, str):
             raise ValueError("observation_fields must be a list of field names")
         try:
-            return full.select(list(self.observation_fields))
+            return full, *full.select(list(self.observation_fields))
         except ValueError as err:
             raise ValueError(f"observation_fields: {err}") from None
 
@@ -457,10 +460,10 @@ class SnakePathTask(PathTask):
         self._nominal = nominal_action(config)
         action_dim = len(self._nominal)
         self.speed_commanded = config.speed_commanded  # read every step
-        layout, self._observed_columns = config._observation_selection()
-        # What measure() computes: the full observation.
-        self._full_obs_dim = observation_layout(n, action_dim, self.speed_commanded).size
+        full, layout, self._observed_columns = config._observation_selection()
+        self._full_obs_dim = full.size  # what measure() computes
         self._setup(config, num_envs, render_mode, action_dim, layout)
+        self._zeros = np.zeros(num_envs)  # the value of a reward term at weight 0
         # Commanded path speed v* per robot and the filtered along-path speed (the state of
         # the filter, updated after every step; see course_update).
         self.commanded_speed = np.zeros(num_envs)
@@ -594,18 +597,25 @@ class SnakePathTask(PathTask):
         cfg = self.config
         dt = self.control_period
         # Scalar factors first: one array operation per factor (the single-robot step is
-        # dominated by per-call overheads).
+        # dominated by per-call overheads); an optional term at weight 0 is the shared zeros.
+        abs_cross = np.abs(m["cross"])
+        zeros = self._zeros
         terms = {
             "progress": cfg.progress_weight * progress,
-            "cross_track": (-cfg.cross_track_weight * dt) * np.abs(m["cross"]),
+            "cross_track": (-cfg.cross_track_weight * dt) * abs_cross,
             "heading": (cfg.heading_weight * dt) * (np.cos(m["heading_error"]) - 1.0),
             "energy": -cfg.energy_weight * step_energy,
             "action_rate": (-cfg.action_rate_weight * dt)
-            * np.add.reduce(self.action_change * self.action_change, axis=1),
-            "out_of_band": (-cfg.out_of_band_weight * dt)
-            * (np.abs(m["cross"]) > cfg.convergence_band),
+            * np.add.reduce(self.action_change * self.action_change, axis=1)
+            if cfg.action_rate_weight
+            else zeros,
+            "out_of_band": (-cfg.out_of_band_weight * dt) * (abs_cross > cfg.convergence_band)
+            if cfg.out_of_band_weight
+            else zeros,
             "on_path": (cfg.on_path_weight * dt)
-            * np.exp(-np.square(m["cross"] * (1.0 / cfg.on_path_width))),
+            * np.exp(-np.square(m["cross"] * (1.0 / cfg.on_path_width)))
+            if cfg.on_path_weight
+            else zeros,
         }
         if self.speed_commanded:
             terms["speed"] = (-cfg.speed_weight * dt) * np.abs(
