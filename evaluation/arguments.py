@@ -34,3 +34,28 @@ def nonnegative_int(text: str) -> int:
     if not text.isdigit():
         raise argparse.ArgumentTypeError(f"must be an integer >= 0 (got {text!r})")
     return int(text)
+
+
+def add_episode_arguments(parser: argparse.ArgumentParser, episodes: int) -> None:
+    """``--episodes N`` (default ``episodes``), ``--seed S`` and ``--max-seconds T``: which held-out
+    episodes of a suite an evaluation command runs, and how long."""
+    parser.add_argument(
+        "--episodes",
+        type=positive(int),
+        default=episodes,
+        metavar="N",
+        help=f"episodes per scenario (default {episodes})",
+    )
+    parser.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        default=0,
+        metavar="S",
+        help="added to every scenario seed (default 0)",
+    )
+    parser.add_argument(
+        "--max-seconds",
+        type=positive(float),
+        metavar="T",
+        help="cap every episode at T simulated seconds (quick looks and tests)",
+    )

@@ -43,7 +43,7 @@ import yaml
 
 from envs.common.metrics import METRICS
 from evaluation import EvaluationError
-from evaluation.arguments import OneLineParser, nonnegative_int, positive
+from evaluation.arguments import OneLineParser, add_episode_arguments
 from evaluation.controllers import Controller, paper_controller, tuned_controller
 from evaluation.learned import load_run
 from evaluation.report import metrics_document, render_report, write_json
@@ -396,26 +396,7 @@ def _parser() -> argparse.ArgumentParser:
         help="the runs, baselines, targets and columns (default pretrained/results.yaml)",
     )
     p.add_argument("--runs", help="comma-separated names of the table's runs (default: all)")
-    p.add_argument(
-        "--episodes",
-        type=positive(int),
-        default=20,
-        metavar="N",
-        help="episodes per scenario (default 20)",
-    )
-    p.add_argument(
-        "--seed",
-        type=nonnegative_int,
-        default=0,
-        metavar="S",
-        help="added to every scenario seed (default 0)",
-    )
-    p.add_argument(
-        "--max-seconds",
-        type=positive(float),
-        metavar="T",
-        help="cap every episode at T simulated seconds (tests)",
-    )
+    add_episode_arguments(p, episodes=20)
     p.add_argument(
         "--markdown",
         type=Path,

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 from agents.stopping import StopRequest
-from evaluation.arguments import OneLineParser, nonnegative_int, positive
+from evaluation.arguments import OneLineParser, add_episode_arguments
 
 FRAME_EVERY = 5  # video: every 5th control step ...
 GIF_FPS = 10  # ... played at 10 frames/s (5x real time at the 0.1 s control period)
@@ -102,26 +102,7 @@ def _parser(prog: str) -> argparse.ArgumentParser:
         help="snake physics for every controller (default: the run's, else analytic; "
         "docs/mujoco.md); the sim2sim suite runs both",
     )
-    p.add_argument(
-        "--episodes",
-        type=positive(int),
-        default=1,
-        metavar="N",
-        help="episodes per scenario (default 1)",
-    )
-    p.add_argument(
-        "--seed",
-        type=nonnegative_int,
-        default=0,
-        metavar="S",
-        help="added to every scenario seed (default 0)",
-    )
-    p.add_argument(
-        "--max-seconds",
-        type=positive(float),
-        metavar="T",
-        help="cap every episode at T simulated seconds (quick looks and tests)",
-    )
+    add_episode_arguments(p, episodes=1)
     p.add_argument(
         "--out",
         type=Path,
