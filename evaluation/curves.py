@@ -18,12 +18,10 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from evaluation import EvaluationError
 from evaluation.arguments import OneLineParser, positive
-
-CONFIDENCE = 0.95
+from evaluation.statistics import t_half_width
 
 
 def scalar_series(run_dir: Path, tag: str) -> tuple[np.ndarray, np.ndarray]:
@@ -55,12 +53,10 @@ def binned_band(runs: list[Path], tag: str, bins: int) -> dict[str, np.ndarray]:
             if inside.any():
                 table[k, b] = values[inside].mean()
     n = np.sum(np.isfinite(table), axis=0)
-    with warnings.catch_warnings():  # an empty bin has no mean (NaN), one value no spread (0)
+    with warnings.catch_warnings():  # an empty bin has no mean: NaN
         warnings.simplefilter("ignore", RuntimeWarning)
         mean = np.nanmean(table, axis=0)
-        spread = np.nan_to_num(np.nanstd(table, axis=0, ddof=1))
-    t = np.array([stats.t.ppf(0.5 + CONFIDENCE / 2, m - 1) if m > 1 else 0.0 for m in n])
-    half = t * spread / np.sqrt(np.maximum(n, 1))
+    half = np.array([t_half_width(column[np.isfinite(column)]) or 0.0 for column in table.T])
     return {"steps": 0.5 * (edges[:-1] + edges[1:]), "mean": mean, "half": half, "n": n}
 
 

@@ -41,12 +41,11 @@ from typing import Any
 
 import numpy as np
 import yaml
-from scipy import stats
 
 from envs.common.metrics import METRICS
 from evaluation import EvaluationError
+from evaluation.statistics import CONFIDENCE, t_half_width
 
-CONFIDENCE = 0.95
 STATISTICS = ("median", "mean")
 DEFAULT_METRICS = (
     "converged",
@@ -87,10 +86,8 @@ def mean_interval_over_seeds(values: list[float]) -> tuple[float, list[float] | 
     """Mean over seeds and its 95 % Student-t interval (None below 2 seeds or if infinite)."""
     x = np.asarray(values, dtype=float)
     mean = float(np.mean(x))
-    if len(x) < 2 or not np.all(np.isfinite(x)):
-        return mean, None
-    half = stats.t.ppf(0.5 + CONFIDENCE / 2, len(x) - 1) * np.std(x, ddof=1) / math.sqrt(len(x))
-    return mean, [mean - float(half), mean + float(half)]
+    half = t_half_width(x) if np.all(np.isfinite(x)) else None
+    return mean, None if half is None else [mean - half, mean + half]
 
 
 def at_rate_bound(target: Target) -> bool:

@@ -18,10 +18,12 @@ pair; the ``converged`` rate carries that information.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from scipy.stats import bootstrap
+from scipy.stats import t as t_distribution
 
 CONFIDENCE = 0.95
 RESAMPLES = 2000
@@ -54,6 +56,17 @@ def _median(x: np.ndarray, axis: int = -1) -> np.ndarray:
 
 def _mean_difference(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.mean(x, axis=axis) - np.mean(y, axis=axis)
+
+
+def t_half_width(values) -> float | None:
+    """Half-width of the 95 % Student-t interval of the mean of independent replicates (e.g.
+    training seeds, whose spread a bootstrap over so few would understate); None below 2."""
+    x = np.asarray(values, dtype=float)
+    if len(x) < 2:
+        return None
+    return float(t_distribution.ppf(0.5 + CONFIDENCE / 2, len(x) - 1) * np.std(x, ddof=1)) / (
+        math.sqrt(len(x))
+    )
 
 
 def mean_interval(values: list[float]) -> list[float] | None:

@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 import optuna
 from optuna.trial import FrozenTrial, TrialState
-from scipy import stats
 
+from evaluation.statistics import t_half_width
 from sweeps.study import StudyDefinition
 from sweeps.trials import episode_seeds
 
@@ -43,7 +43,7 @@ def mean_ci(values: list[float]) -> dict[str, Any]:
     if n == 0:
         return {"mean": None, "std": None, "ci95": None, "n": 0}
     std = float(np.std(x, ddof=1)) if n > 1 else None
-    half = float(stats.t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else None
+    half = t_half_width(x)
     return {"mean": float(np.mean(x)), "std": std, "ci95": half, "n": n}
 
 
