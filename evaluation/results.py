@@ -51,9 +51,7 @@ from evaluation.runner import ScenarioResult, run_suite
 from evaluation.seeds import (
     STATISTICS,
     Target,
-    at_rate_bound,
     load_targets,
-    observed_verdict,
     parse_targets,
     seed_statistic,
     verdict,
@@ -204,8 +202,6 @@ def judge(subject: list[Any], baseline: list[Any] | None, target: Target) -> dic
         ci = ratio_interval(list(x), list(y), target.statistic) if len(x) else None
     if value is None:
         return {"value": None, "ci95": None, "verdict": "not resolved"}
-    if at_rate_bound(target):  # every episode: a count, not an estimate
-        return {"value": value, "ci95": ci, "verdict": observed_verdict([value], target)}
     return {"value": value, "ci95": ci, "verdict": verdict(ci, value, target)}
 
 

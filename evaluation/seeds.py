@@ -67,6 +67,13 @@ class Target:
     relative_to: str | None = None
 
     @property
+    def every_episode(self) -> bool:
+        """A claim about every episode: a rate metric (unit "-") held at 1 (or at 0)."""
+        if METRICS[self.metric].unit != "-" or self.relative_to:
+            return False
+        return self.threshold == (0.0 if self.at_most else 1.0)
+
+    @property
     def text(self) -> str:
         what = f"{self.statistic} {self.metric}"
         if self.relative_to:
@@ -90,27 +97,17 @@ def mean_interval_over_seeds(values: list[float]) -> tuple[float, list[float] | 
     return mean, None if half is None else [mean - half, mean + half]
 
 
-def at_rate_bound(target: Target) -> bool:
-    """A claim about *every* episode: a rate metric (unit "-", values in [0, 1]) held at 1 or 0."""
-    rate = METRICS[target.metric].unit == "-"
-    return (
-        rate
-        and not target.relative_to
-        and (
-            (not target.at_most and target.threshold == 1.0)
-            or (target.at_most and target.threshold == 0.0)
-        )
-    )
+def verdict(
+    interval: list[float] | None, value: float, target: Target, values: list[float] | None = None
+) -> str:
+    """``met``, ``missed`` or ``not resolved`` (an interval straddling the threshold).
 
-
-def observed_verdict(values: list[float], target: Target) -> str:
-    """A rate target at its bound is a count, not an estimate: ``met`` if every seed's rate is
-    at the bound (no episode failed), else ``missed`` (one failed)."""
-    return "met" if all(v == target.threshold for v in values) else "missed"
-
-
-def verdict(interval: list[float] | None, value: float, target: Target) -> str:
-    """``met``, ``missed`` or ``not resolved`` (an interval straddling the threshold)."""
+    A target about every episode (:attr:`Target.every_episode`) is a count, not an estimate:
+    ``met`` if each of ``values`` (default: ``value``) is at the bound, else ``missed``.
+    """
+    if target.every_episode:
+        observed = [value] if values is None else values
+        return "met" if all(v == target.threshold for v in observed) else "missed"
     low, high = interval if interval is not None else (value, value)
     if not (math.isfinite(low) and math.isfinite(high)):
         return "missed" if target.at_most else "not resolved"
@@ -271,9 +268,7 @@ def aggregate(
                 "per_seed": values,
                 "mean": mean,
                 "ci95": interval,
-                "verdict": observed_verdict(values, target)
-                if at_rate_bound(target)
-                else verdict(interval, mean, target),
+                "verdict": verdict(interval, mean, target, values),
             }
         )
     return out
