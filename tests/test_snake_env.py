@@ -280,6 +280,60 @@ def test_bad_observation_fields_fail_clearly(fields, match):
         SnakePathFollowingEnv(observation_fields=fields)
 
 
+# ---- the cross-track integral (current track) ------------------------------------------------
+INTEGRAL_FIELDS = ["cross_track_error", "heading_error", "cross_track_integral"]
+
+
+def test_cross_track_integral_is_the_integral_of_p_y_within_its_band():
+    """The field sums p_y dt over the steps whose p_y (at the step's end) is inside the band,
+    from 0 at reset; a robot outside the band does not wind it up."""
+    for band in (1.0, 0.2):
+        env = SnakePathFollowingEnv(
+            observation_fields=INTEGRAL_FIELDS,
+            start_offset_range=(0.4, 0.4),
+            start_heading_max_deg=0.0,
+            cross_track_integral_band=band,
+        )
+        layout = env.observation_layout
+        obs, _ = env.reset(seed=0)
+        assert layout.value(obs, "cross_track_integral") == 0.0
+        expected = 0.0
+        for _ in range(40):
+            obs, *_ = env.step(np.array([0.3]))
+            cross = layout.value(obs, "cross_track_error")[0]
+            expected += 0.1 * cross * (abs(cross) < band)
+            assert layout.value(obs, "cross_track_integral")[0] == pytest.approx(expected, abs=1e-6)
+        assert (expected != 0.0) if band == 1.0 else (expected == 0.0)
+        env.close()
+
+
+def test_cross_track_integral_is_present_only_when_named_and_leaves_the_rest_unchanged():
+    plain = SnakePathFollowingEnv(observation_fields=INTEGRAL_FIELDS[:2], random_current_max=0.05)
+    integral = SnakePathFollowingEnv(observation_fields=INTEGRAL_FIELDS, random_current_max=0.05)
+    assert "cross_track_integral" not in SnakePathFollowingEnv().observation_layout
+    for obs_plain, obs_integral in zip(_obs(plain), _obs(integral), strict=True):
+        np.testing.assert_array_equal(obs_plain, obs_integral[:-1])
+
+
+def _obs(env, steps=20):
+    obs = [env.reset(seed=3)[0]]
+    obs += [env.step(np.array([0.5]))[0] for _ in range(steps)]
+    env.close()
+    return obs
+
+
+def test_random_current_minimum_bounds_the_drawn_magnitude():
+    env = SnakePathFollowingEnv(random_current_max=0.07, random_current_min=0.05)
+    speeds = []
+    for seed in range(20):
+        env.reset(seed=seed)
+        speeds.append(np.hypot(*env.task.sim.current[0]))
+    env.close()
+    assert min(speeds) >= 0.05 and max(speeds) <= 0.07
+    with pytest.raises(ValueError, match="random_current_min"):
+        SnakePathFollowingEnv(random_current_max=0.05, random_current_min=0.06)
+
+
 # ---- commanded path speed (gait-modulation track) -------------------------------------------
 COMMAND = {"commanded_speed_range": (0.04, 0.16)}
 

@@ -53,6 +53,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``previous_action`` | 2n+5 .. | previous action (clipped) | as sent |
     | ``commanded_speed`` (with a command) | second to last | commanded path speed v* | / 0.2 m/s |
     | ``filtered_path_speed`` (with a command) | last | CM speed along the path, filtered over one gait period (below) | / 0.2 m/s |
+    | ``cross_track_integral`` (only when named in ``observation_fields``) | last | integral of p_y while abs(p_y) < ``cross_track_integral_band`` (1 m), within +-10 m s (``docs/envs.md#observations``) | / 1 m s |
 
     ## Rewards
     Per step, summed; each term is in ``info["reward_terms"]``.
@@ -75,7 +76,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``eel-parallel-1.7``, ``eel-parallel-0.98``, ``lateral-toward-1.9``, ``eel-toward-1.97``),
     which also sets the gait; otherwise the cross-track offset is uniform in
     ``start_offset_range`` on a random side and the heading error uniform within
-    ``+-start_heading_max_deg``, plus a random current up to ``random_current_max``. All random
+    ``+-start_heading_max_deg``, plus a random current of magnitude uniform in
+    [``random_current_min``, ``random_current_max``] and uniform direction. All random
     draws come from the generator seeded by ``reset(seed=...)``.
 
     ## Episode end
@@ -138,10 +140,11 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     (default) or ``"mujoco"`` (``docs/mujoco.md``), and for the analytic physics ``joint_mode``
     pfl/torque, ``integrator``, ``dt``, ``fluid_randomization``, ``fluid_fit``), actions (``action_mode``, ``modulate_frequency``,
     ``omega_range_deg_s``, ``modulate_amplitude``, ``alpha_range_deg``, ``phi0_max_deg``,
-    ``joint_offset_max_deg``, ``control_period``), ``observation_fields``, commanded speed
+    ``joint_offset_max_deg``, ``control_period``), ``observation_fields`` (and
+    ``cross_track_integral_band``), commanded speed
     (``commanded_speed_range``, ``commanded_speed``), path
     (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
-    ``start_heading_max_deg``, ``current``, ``random_current_max``), ends
+    ``start_heading_max_deg``, ``current``, ``random_current_max``, ``random_current_min``), ends
     (``max_episode_seconds``, ``corridor_half_width``, ``max_speed``, ``max_link_rate``,
     ``convergence_band``) and reward weights; plus ``render_mode`` (None or ``"rgb_array"``).
     Every number is checked (finite, in range; ``control_period`` <= 1 s, ``dt`` in

@@ -66,13 +66,14 @@ def get_scenario(name: str) -> Scenario:
 class RandomStarts:
     """Distribution of random starts: offset magnitude and heading uniform, sides random.
 
-    ``current_max`` > 0 adds a constant current of uniform magnitude in [0, current_max] m/s
-    and uniform direction.
+    ``current_max`` > 0 adds a constant current of uniform magnitude in [current_min,
+    current_max] m/s and uniform direction.
     """
 
     offset_range: tuple[float, float] = (0.0, 2.5)  # |p_y(0)| [m]
     heading_max: float = math.radians(100.0)  # |theta_bar(0) - path angle| [rad]
     current_max: float = 0.0  # [m/s]
+    current_min: float = 0.0  # [m/s]
 
     def __post_init__(self) -> None:
         lo, hi = self.offset_range
@@ -82,11 +83,15 @@ class RandomStarts:
             raise ValueError("start heading range must lie in [0, 180] degrees")
         if self.current_max < 0:
             raise ValueError(f"random current maximum must be >= 0 (got {self.current_max})")
+        if not 0.0 <= self.current_min <= self.current_max:
+            raise ValueError(
+                f"random current minimum must lie in [0, maximum] (got {self.current_min})"
+            )
 
     def sample(self, rng: np.random.Generator) -> StartState:
         offset = rng.uniform(*self.offset_range) * rng.choice((-1.0, 1.0))
         heading = rng.uniform(-self.heading_max, self.heading_max)
-        speed = rng.uniform(0.0, self.current_max) if self.current_max > 0 else 0.0
+        speed = rng.uniform(self.current_min, self.current_max) if self.current_max > 0 else 0.0
         direction = rng.uniform(-math.pi, math.pi)
         return StartState(
             offset, heading, (speed * math.cos(direction), speed * math.sin(direction))

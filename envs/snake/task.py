@@ -35,6 +35,10 @@ from envs.snake.simulator import DEFAULT_INTEGRATOR, DEFAULT_STEP, SnakePhysics,
 CROSS_TRACK_SCALE = 1.0  # [m]
 JOINT_RATE_SCALE = 2.0  # [rad/s]
 VELOCITY_SCALE = 0.2  # [m/s]
+CROSS_INTEGRAL_SCALE = 1.0  # [m s]
+# The cross-track integral stays within +-this (anti-windup): the observation's bound.
+CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
+CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
 
 ACTION_MODES = ("gait", "joint")
 JOINT_MODES = tuple(DEFAULT_INTEGRATOR)
@@ -80,8 +84,11 @@ class SnakeTaskConfig:
     joint_offset_max_deg: float = 30.0
     control_period: float = 0.1  # [s] per env step
     # Observation: the names of the observation_layout fields to keep (None: all of them),
-    # e.g. LOS's information only (cross_track_error, heading_error).
+    # e.g. LOS's information only (cross_track_error, heading_error). The integral of p_y
+    # ("cross_track_integral", integral LOS's information) exists only when named here; it
+    # integrates p_y while abs(p_y) < cross_track_integral_band (conditional anti-windup).
     observation_fields: tuple[str, ...] | None = None
+    cross_track_integral_band: float = 1.0  # [m]
     # Path and starts.
     path_angle_deg: float = 0.0
     path_offset: float = 0.0  # [m], along the path's left normal
@@ -90,6 +97,7 @@ class SnakeTaskConfig:
     start_heading_max_deg: float = 100.0
     current: tuple[float, float] = (0.0, 0.0)  # constant current, world frame [m/s]
     random_current_max: float = 0.0  # [m/s]; > 0 adds a random current to random starts
+    random_current_min: float = 0.0  # [m/s]: the random current's magnitude is >= this
     # Commanded path speed v* (gait-modulation track): drawn uniformly from
     # commanded_speed_range per episode, or fixed by commanded_speed [m/s]; None and None = off.
     commanded_speed_range: tuple[float, float] | None = None
@@ -172,6 +180,7 @@ class SnakeTaskConfig:
             "max_link_rate",
             "convergence_band",
             "on_path_width",
+            "cross_track_integral_band",
         )
         require_numbers(self, positive, 0.0, strict=True)
         weights = (
@@ -187,6 +196,7 @@ class SnakeTaskConfig:
             "random_current_max",
         )
         require_numbers(self, weights, 0.0, strict=False)
+        check_number("random_current_min", self.random_current_min, 0.0, self.random_current_max)
         if not (
             isinstance(self.current, tuple | list)
             and len(self.current) == 2
@@ -221,13 +231,16 @@ class SnakeTaskConfig:
     ) -> tuple[ObservationLayout, ObservationLayout, np.ndarray | None]:
         """The full observation layout (what the task computes), the observed one, and the
         columns it keeps of the full one (None: all)."""
+        if isinstance(self.observation_fields, str):
+            raise ValueError("observation_fields must be a list of field names")
         full = observation_layout(
-            self.snake_params().n, len(nominal_action(self)), self.speed_commanded
+            self.snake_params().n,
+            len(nominal_action(self)),
+            self.speed_commanded,
+            cross_track_integral=self.integrates_cross_track,
         )
         if self.observation_fields is None:
             return full, full, None
-        if isinstance(self.observation_fields, str):
-            raise ValueError("observation_fields must be a list of field names")
         try:
             return full, *full.select(list(self.observation_fields))
         except ValueError as err:
@@ -236,6 +249,11 @@ class SnakeTaskConfig:
     def fluid_randomizer(self) -> FluidRandomization | None:
         """The per-episode fluid-coefficient draws these arguments ask for (None: off)."""
         return fluid_randomization(self.snake_params(), self.fluid_randomization, self.fluid_fit)
+
+    @property
+    def integrates_cross_track(self) -> bool:
+        """Whether the observation carries the integral of p_y (named in observation_fields)."""
+        return self.observation_fields is not None and CROSS_INTEGRAL in self.observation_fields
 
     @property
     def speed_commanded(self) -> bool:
@@ -285,9 +303,12 @@ def physics_overrides(physics: str) -> dict:
     return {"physics": physics, **(ANALYTIC_ONLY if physics == "mujoco" else {})}
 
 
-def observation_layout(n: int, action_dim: int, commanded_speed: bool = False) -> ObservationLayout:
+def observation_layout(
+    n: int, action_dim: int, commanded_speed: bool = False, cross_track_integral: bool = False
+) -> ObservationLayout:
     """The observation of ``SnakePathFollowing-v0`` for n links and ``action_dim`` actions;
-    ``commanded_speed``: with the two fields of a commanded path speed at the end."""
+    ``commanded_speed``: with the two fields of a commanded path speed at the end;
+    ``cross_track_integral``: with the integral of p_y last."""
     F = ObservationField
     command = [
         F(
@@ -327,6 +348,19 @@ def observation_layout(n: int, action_dim: int, commanded_speed: bool = False) -
             ),
             F("previous_action", action_dim, description="the last action, as sent (clipped)"),
             *(command if commanded_speed else []),
+            *(
+                [
+                    F(
+                        CROSS_INTEGRAL,
+                        1,
+                        scale=CROSS_INTEGRAL_SCALE,
+                        unit="m s",
+                        description="integral of p_y while abs(p_y) < cross_track_integral_band",
+                    )
+                ]
+                if cross_track_integral
+                else []
+            ),
         ]
     )
 
@@ -469,14 +503,21 @@ class SnakePathTask(PathTask):
         self.commanded_speed = np.zeros(num_envs)
         self.filtered_speed = np.zeros(num_envs)
         self._along = np.zeros(num_envs)
+        # The integral of p_y per robot (with the cross_track_integral field; course_update).
+        self.integrates_cross_track = config.integrates_cross_track
+        self.cross_integral = np.zeros(num_envs)
+        self._integral_column = full[CROSS_INTEGRAL].start if self.integrates_cross_track else 0
+        self._speed_column = full["commanded_speed"].start if self.speed_commanded else 0
         self.random_starts = RandomStarts(
             tuple(config.start_offset_range),
             math.radians(config.start_heading_max_deg),
             config.random_current_max,
+            config.random_current_min,
         )
         self.max_steps[:] = max(1, round(config.max_episode_seconds / config.control_period))
         self._path = np.array([*self.path.origin, self.path.angle])
         self._tangent = self.path.tangent
+        self._normal = self.path.normal  # left of the path
 
     def make_simulator(self, config: SnakeTaskConfig, num_envs: int) -> SnakePhysics:
         """The physics of ``config.physics`` for ``num_envs`` robots."""
@@ -520,6 +561,7 @@ class SnakePathTask(PathTask):
             self.sim.set_robot_params(index, replace(self.params, **drawn))
             self.fluid_coefficients[index] = {**self.fluid_coefficients[index], **drawn}
         cfg = self.config
+        self.cross_integral[index] = 0.0
         if cfg.speed_commanded:  # the last draw: starts and coefficients do not depend on it
             if cfg.commanded_speed is not None:
                 self.commanded_speed[index] = cfg.commanded_speed
@@ -548,7 +590,20 @@ class SnakePathTask(PathTask):
     def course_update(self) -> np.ndarray:
         """With a commanded speed: the filtered along-path speed, an exponential moving
         average of this step's mean along-path speed with the time constant of one gait period
-        2 pi / omega (docs/tasks.md#gait-modulation); a straight path has no course to end."""
+        2 pi / omega (docs/tasks.md#gait-modulation). With the cross_track_integral field: the
+        integral of p_y at the step's end, integrated while abs(p_y) is within the band and held
+        within +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). A straight path has no
+        course to end."""
+        if self.integrates_cross_track:
+            cross = (self.sim.position - self._path[:2]) @ self._normal
+            inside = np.abs(cross) < self.config.cross_track_integral_band
+            self.cross_integral += (self.control_period * inside) * cross
+            np.clip(
+                self.cross_integral,
+                -CROSS_INTEGRAL_LIMIT,
+                CROSS_INTEGRAL_LIMIT,
+                self.cross_integral,
+            )
         if self.speed_commanded:
             along = (self.sim.position - self._path[:2]) @ self._tangent
             speed = (along - self._along) / self.control_period
@@ -565,9 +620,12 @@ class SnakePathTask(PathTask):
         sim = self.sim
         position = sim.position
         obs = np.empty((self.num_envs, self._full_obs_dim))
-        if self.speed_commanded:  # the last two fields; the kernel clips them
-            obs[:, -2] = self.commanded_speed / VELOCITY_SCALE
-            obs[:, -1] = self.filtered_speed / VELOCITY_SCALE
+        # The fields after previous_action, which the kernel clips but does not compute.
+        if self.speed_commanded:
+            obs[:, self._speed_column] = self.commanded_speed / VELOCITY_SCALE
+            obs[:, self._speed_column + 1] = self.filtered_speed / VELOCITY_SCALE
+        if self.integrates_cross_track:
+            obs[:, self._integral_column] = self.cross_integral / CROSS_INTEGRAL_SCALE
         out = np.empty((self.num_envs, 6))
         _measure_and_observe(
             position,
