@@ -50,7 +50,11 @@ def reference_path(env, positions: np.ndarray) -> np.ndarray | None:
 
 # Every suite fixes what the start state depends on, so that a run's own training distribution
 # (its scenario, random current, episode length) does not leak into evaluation.
-_FIXED = {"max_episode_seconds": EPISODE_SECONDS, "random_current_max": 0.0}
+_FIXED = {
+    "max_episode_seconds": EPISODE_SECONDS,
+    "random_current_max": 0.0,
+    "random_current_min": 0.0,
+}
 _CURRENT_START = PAPER_SCENARIOS["lateral-parallel-0.89"]
 _CURRENTS = {  # world-frame current [m/s]; the path is the x axis, its left is +y
     "cross-0.02-left": (0.0, 0.02),

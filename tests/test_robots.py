@@ -174,3 +174,17 @@ def test_a_policy_is_evaluated_on_the_gait_it_was_trained_for(fish):
     assert trained_scenarios(snake, randomized, {"gait": "eel"}) == (randomized, [])
     _, pond = get_suite("Fish-v0", None)
     assert trained_scenarios("Fish-v0", pond, {"gait": "eel"}) == (pond, [])
+
+
+def test_snake_suites_do_not_inherit_a_runs_random_currents():
+    """A run trained in random currents (magnitude 0.03-0.08 m/s) is evaluated on each suite's
+    own currents: every suite scenario applied over its arguments gives a valid env with no
+    random current."""
+    from envs.snake.task import SnakeTaskConfig
+    from robots.snake import SUITES
+
+    trained = {"random_current_max": 0.08, "random_current_min": 0.03, "max_episode_seconds": 60}
+    for suite in SUITES.values():
+        for scenario in suite:
+            config = SnakeTaskConfig(**{**trained, **scenario.overrides})
+            assert config.random_current_max == 0.0 and config.random_current_min == 0.0
