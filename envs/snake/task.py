@@ -35,7 +35,7 @@ from envs.snake.simulator import DEFAULT_INTEGRATOR, DEFAULT_STEP, SnakePhysics,
 CROSS_TRACK_SCALE = 1.0  # [m]
 JOINT_RATE_SCALE = 2.0  # [rad/s]
 VELOCITY_SCALE = 0.2  # [m/s]
-CROSS_INTEGRAL_SCALE = 1.0  # [m s]
+CROSS_INTEGRAL_SCALE = 3.0  # [m s]
 # The cross-track integral stays within +-this (anti-windup): the observation's bound.
 CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
 CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
