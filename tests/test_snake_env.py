@@ -284,10 +284,11 @@ def test_bad_observation_fields_fail_clearly(fields, match):
 INTEGRAL_FIELDS = ["cross_track_error", "heading_error", "cross_track_integral"]
 
 
-def test_cross_track_integral_is_the_integral_of_p_y_within_its_band():
-    """The field sums p_y dt over the steps whose p_y (at the step's end) is inside the band,
-    from 0 at reset; a robot outside the band does not wind it up."""
-    for band in (1.0, 0.2):
+def test_cross_track_integral_is_the_integral_of_p_y_softened_by_its_band():
+    """The field sums p_y b^2 / (b^2 + p_y^2) dt (p_y at each step's end) from 0 at reset:
+    about the integral of p_y for a band wider than p_y, much less for a narrow one."""
+    totals = {}
+    for band in (10.0, 0.05):
         env = SnakePathFollowingEnv(
             observation_fields=INTEGRAL_FIELDS,
             start_offset_range=(0.4, 0.4),
@@ -301,10 +302,12 @@ def test_cross_track_integral_is_the_integral_of_p_y_within_its_band():
         for _ in range(40):
             obs, *_ = env.step(np.array([0.3]))
             cross = layout.value(obs, "cross_track_error")[0]
-            expected += 0.1 * cross * (abs(cross) < band)
-            assert layout.value(obs, "cross_track_integral")[0] == pytest.approx(expected, abs=1e-6)
-        assert (expected != 0.0) if band == 1.0 else (expected == 0.0)
+            expected += 0.1 * cross * band**2 / (band**2 + cross**2)
+            assert layout.value(obs, "cross_track_integral")[0] == pytest.approx(expected, abs=1e-5)
+        totals[band] = expected
         env.close()
+    assert totals[10.0] > 1.0  # ~0.4 m for 4 s
+    assert 0.0 < totals[0.05] < 0.2 * totals[10.0]
 
 
 def test_cross_track_integral_is_present_only_when_named_and_leaves_the_rest_unchanged():

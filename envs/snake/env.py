@@ -53,7 +53,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``previous_action`` | 2n+5 .. | previous action (clipped) | as sent |
     | ``commanded_speed`` (with a command) | second to last | commanded path speed v* | / 0.2 m/s |
     | ``filtered_path_speed`` (with a command) | last | CM speed along the path, filtered over one gait period (below) | / 0.2 m/s |
-    | ``cross_track_integral`` (only when named in ``observation_fields``) | last | integral of p_y while abs(p_y) < ``cross_track_integral_band`` (1 m), within +-30 m s (``docs/envs.md#observations``) | / 3 m s |
+    | ``cross_track_integral`` (only when named in ``observation_fields``) | last | integral of p_y b^2 / (b^2 + p_y^2), b = ``cross_track_integral_band`` (0.3 m), within +-30 m s (``docs/envs.md#observations``) | / 3 m s |
 
     ## Rewards
     Per step, summed; each term is in ``info["reward_terms"]``.

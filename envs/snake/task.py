@@ -86,9 +86,10 @@ class SnakeTaskConfig:
     # Observation: the names of the observation_layout fields to keep (None: all of them),
     # e.g. LOS's information only (cross_track_error, heading_error). The integral of p_y
     # ("cross_track_integral", integral LOS's information) exists only when named here; it
-    # integrates p_y while abs(p_y) < cross_track_integral_band (conditional anti-windup).
+    # integrates p_y b^2 / (b^2 + p_y^2), b = cross_track_integral_band: p_y near the path,
+    # at most b / 2 per second far from it (integral LOS's anti-windup).
     observation_fields: tuple[str, ...] | None = None
-    cross_track_integral_band: float = 1.0  # [m]
+    cross_track_integral_band: float = 0.3  # [m]
     # Path and starts.
     path_angle_deg: float = 0.0
     path_offset: float = 0.0  # [m], along the path's left normal
@@ -355,7 +356,7 @@ def observation_layout(
                         1,
                         scale=CROSS_INTEGRAL_SCALE,
                         unit="m s",
-                        description="integral of p_y while abs(p_y) < cross_track_integral_band",
+                        description="integral of p_y b^2 / (b^2 + p_y^2), b the band",
                     )
                 ]
                 if cross_track_integral
@@ -591,13 +592,13 @@ class SnakePathTask(PathTask):
         """With a commanded speed: the filtered along-path speed, an exponential moving
         average of this step's mean along-path speed with the time constant of one gait period
         2 pi / omega (docs/tasks.md#gait-modulation). With the cross_track_integral field: the
-        integral of p_y at the step's end, integrated while abs(p_y) is within the band and held
-        within +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). A straight path has no
+        integral of p_y b^2 / (b^2 + p_y^2), b the band, with p_y at the step's end, held within
+        +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). A straight path has no
         course to end."""
         if self.integrates_cross_track:
             cross = (self.sim.position - self._path[:2]) @ self._normal
-            inside = np.abs(cross) < self.config.cross_track_integral_band
-            self.cross_integral += (self.control_period * inside) * cross
+            band2 = self.config.cross_track_integral_band**2
+            self.cross_integral += (self.control_period * band2) * cross / (band2 + cross * cross)
             np.clip(
                 self.cross_integral,
                 -CROSS_INTEGRAL_LIMIT,
