@@ -152,8 +152,16 @@ def load_table(path: Path) -> tuple[tuple[Column, ...], tuple[RunEntry, ...]]:
 
 
 # ---- statistics of one evaluation ----------------------------------------------------------
-def episode_values(results: list[ScenarioResult], controller: str, metric: str) -> list[Any]:
-    """``metric`` of every episode of ``controller`` (None where it has no value), in order."""
+def episode_values(
+    results: list[ScenarioResult], controller: str, metric: str, scenario: str | None = None
+) -> list[Any]:
+    """``metric`` of every episode of ``controller`` (None where it has no value), in order;
+    ``scenario``: of that scenario's episodes only (a target's ``scenario``)."""
+    if scenario is not None:
+        names = [r.scenario.name for r in results]
+        if scenario not in names:
+            raise EvaluationError(f"scenario {scenario!r} is not in the suite; it has {names}")
+        results = [r for r in results if r.scenario.name == scenario]
     return [e.get(metric) for r in results for e in r.runs[controller].episodes]
 
 
@@ -359,8 +367,8 @@ def evaluate_run(
             )
     verdicts = [
         judge(
-            episode_values(results, names[0], t.metric),
-            episode_values(results, t.relative_to, t.metric) if t.relative_to else None,
+            episode_values(results, names[0], t.metric, t.scenario),
+            episode_values(results, t.relative_to, t.metric, t.scenario) if t.relative_to else None,
             t,
         )
         for t in entry.targets

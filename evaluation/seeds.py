@@ -21,7 +21,12 @@ Targets file::
       - metric: convergence_time_s   # an episode metric (envs/common/metrics.py)
         statistic: median            # median or mean over a seed's episodes
         relative_to: los             # optional: divided by that controller's statistic
+        scenario: speed-0.100        # optional: over that scenario's episodes only
         at_most: 0.75                # or at_least
+
+A ``scenario`` target states a claim at one condition of the suite (e.g. each commanded speed of
+``gait-modulation``, whose thresholds differ per speed); without one a target is over every
+episode of the suite.
 
 For the median of a time that an episode may never reach (``convergence_time_s`` is None
 when the robot never converged) the missing episode counts as infinitely slow, so a policy
@@ -65,6 +70,7 @@ class Target:
     threshold: float
     at_most: bool
     relative_to: str | None = None
+    scenario: str | None = None  # None: every episode of the suite
 
     @property
     def every_episode(self) -> bool:
@@ -78,6 +84,8 @@ class Target:
         what = f"{self.statistic} {self.metric}"
         if self.relative_to:
             what += f" / {self.relative_to}'s"
+        if self.scenario:
+            what += f" at {self.scenario}"
         return f"{what} {'<=' if self.at_most else '>='} {self.threshold:g}"
 
 
@@ -146,7 +154,8 @@ def parse_targets(entries: list[Any], where: str) -> list[Target]:
         at = f"{where}[{k}]"
         if not isinstance(entry, dict):
             raise EvaluationError(f"{at}: must be a mapping")
-        unknown = set(entry) - {"metric", "statistic", "relative_to", "at_most", "at_least"}
+        known = {"metric", "statistic", "relative_to", "scenario", "at_most", "at_least"}
+        unknown = set(entry) - known
         if unknown:
             raise EvaluationError(f"{at}: unknown key(s) {sorted(unknown)}")
         if entry.get("metric") not in METRICS:
@@ -160,6 +169,9 @@ def parse_targets(entries: list[Any], where: str) -> list[Target]:
         threshold = entry[bounds[0]]
         if isinstance(threshold, bool) or not isinstance(threshold, int | float):
             raise EvaluationError(f"{at}: {bounds[0]} must be a number")
+        scenario = entry.get("scenario")
+        if scenario is not None and not isinstance(scenario, str):
+            raise EvaluationError(f"{at}: scenario must be a scenario name")
         targets.append(
             Target(
                 entry["metric"],
@@ -167,6 +179,7 @@ def parse_targets(entries: list[Any], where: str) -> list[Target]:
                 float(threshold),
                 bounds[0] == "at_most",
                 entry.get("relative_to"),
+                scenario,
             )
         )
     return targets
@@ -180,13 +193,22 @@ def _read(directory: Path) -> dict[str, Any]:
         raise EvaluationError(f"{path}: not an evaluation's metrics.json ({exc})") from None
 
 
-def _episodes(document: dict[str, Any], controller: str) -> list[dict[str, Any]]:
+def _episodes(
+    document: dict[str, Any], controller: str, scenario: str | None = None
+) -> list[dict[str, Any]]:
+    """The episodes of ``controller`` in every scenario (or in ``scenario`` only)."""
     results = document["results"]
     if controller not in results:
         raise EvaluationError(
             f"controller {controller!r} is not in the evaluation; it has {sorted(results)}"
         )
-    return [e for scenario in results[controller].values() for e in scenario["episodes"]]
+    scenarios = results[controller]
+    if scenario is not None and scenario not in scenarios:
+        raise EvaluationError(
+            f"scenario {scenario!r} is not in the evaluation; it has {sorted(scenarios)}"
+        )
+    chosen = scenarios.values() if scenario is None else [scenarios[scenario]]
+    return [e for s in chosen for e in s["episodes"]]
 
 
 def _check_same_episodes(documents: list[dict[str, Any]], sources: list[Path]) -> None:
@@ -251,15 +273,23 @@ def aggregate(
                 },
             }
     for target in targets:
-        entry = out["metrics"][f"{target.statistic} {target.metric}"]
-        values = entry["per_seed"]
+        values = [
+            seed_statistic(
+                [e.get(target.metric) for e in _episodes(d, subject, target.scenario)],
+                target.statistic,
+            )
+            for d in documents
+        ]
         if target.relative_to is not None:
-            if target.relative_to not in entry["baselines"]:
+            if target.relative_to not in controllers:
                 raise EvaluationError(
                     f"target {target.text}: {target.relative_to!r} is not in the evaluation; "
-                    f"it has {sorted(entry['baselines'])}"
+                    f"it has {sorted(controllers)}"
                 )
-            reference = entry["baselines"][target.relative_to]
+            episodes = _episodes(
+                baseline_documents[target.relative_to], target.relative_to, target.scenario
+            )
+            reference = seed_statistic([e.get(target.metric) for e in episodes], target.statistic)
             values = [v / reference for v in values]
         mean, interval = mean_interval_over_seeds(values)
         out["targets"].append(

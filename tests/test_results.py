@@ -6,12 +6,20 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from matplotlib.image import imread
 
 from evaluation import EvaluationError
-from evaluation.results import BEGIN, END, judge, main, replace_between_markers
+from evaluation.results import (
+    BEGIN,
+    END,
+    episode_values,
+    judge,
+    main,
+    replace_between_markers,
+)
 from evaluation.seeds import Target
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,6 +81,20 @@ def test_verdicts_respect_the_interval():
     ratio = Target("convergence_time_s", "median", 0.75, at_most=True, relative_to="los")
     judged = judge([10.0, 10.5, 11.0, 9.5], [20.0, 21.0, 22.0, 19.0], ratio)
     assert judged["value"] == pytest.approx(0.5) and judged["verdict"] == "met"
+
+
+def test_a_scenario_target_judges_that_scenarios_episodes_only():
+    def result(name, times):
+        episodes = [{"convergence_time_s": t} for t in times]
+        return SimpleNamespace(
+            scenario=SimpleNamespace(name=name), runs={"policy": SimpleNamespace(episodes=episodes)}
+        )
+
+    results = [result("slow", [10.0, 11.0]), result("fast", [30.0, 31.0, 32.0])]
+    assert episode_values(results, "policy", "convergence_time_s", "fast") == [30.0, 31.0, 32.0]
+    assert len(episode_values(results, "policy", "convergence_time_s")) == 5
+    with pytest.raises(EvaluationError, match="scenario 'other' is not in the suite"):
+        episode_values(results, "policy", "convergence_time_s", "other")
 
 
 BAD_TABLES = {

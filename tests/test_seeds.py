@@ -10,6 +10,7 @@ import pytest
 from scipy import stats
 
 import evaluate
+from evaluation import EvaluationError
 from evaluation.seeds import Target, aggregate, main, seed_statistic, verdict
 
 
@@ -97,6 +98,30 @@ def test_an_every_episode_target_is_missed_by_one_failed_episode(tmp_path):
     assert fine["targets"][0]["verdict"] == "met"
 
 
+def test_a_scenario_target_takes_only_that_scenarios_episodes(tmp_path):
+    """Two scenarios (as the gait suite's commanded speeds): the slow one's target sees its
+    own episodes only; a ratio divides by the baseline's statistic in the same scenario."""
+    documents = []
+    for offset in (0.0, 2.0):  # two seeds
+        document = _document([10.0 + offset, 12.0 + offset], [20.0, 22.0], 60.0)
+        fast = _document([30.0 + offset, 50.0 + offset], [40.0, 60.0], 60.0)
+        document["scenarios"].append({"name": "fast", "seeds": [0, 1]})
+        for name in ("policy", "los"):
+            document["results"][name]["fast"] = fast["results"][name]["random-00"]
+        documents.append(document)
+    paths = _write(tmp_path, documents)
+    slow = Target("convergence_time_s", "mean", 12.5, at_most=True, scenario="random-00")
+    ratio = Target("convergence_time_s", "mean", 1.0, True, relative_to="los", scenario="fast")
+    out = aggregate(paths, "policy", [slow, ratio], ("convergence_time_s",))
+    assert out["targets"][0]["per_seed"] == [11.0, 13.0]  # the slow scenario's means
+    assert out["targets"][1]["per_seed"] == pytest.approx([40.0 / 50.0, 42.0 / 50.0])
+    assert out["metrics"]["mean convergence_time_s"]["per_seed"] == [25.5, 27.5]  # all four
+    assert out["targets"][0]["target"] == "mean convergence_time_s at random-00 <= 12.5"
+    missing = Target("convergence_time_s", "mean", 1.0, True, scenario="nowhere")
+    with pytest.raises(EvaluationError, match="scenario 'nowhere' is not in the evaluation"):
+        aggregate(paths, "policy", [missing], ())
+
+
 @pytest.mark.parametrize(
     ("interval", "at_most", "expected"),
     [
@@ -129,6 +154,7 @@ def test_evaluations_of_other_episodes_are_refused(tmp_path, capsys):
         ("targets: [{metric: energy_per_m_j, at_most: x}]", "must be a number"),
         ("targets: [{metric: energy_per_m_j, statistic: mode, at_most: 1}]", "statistic"),
         ("nothing: 1", "needs a 'targets' list"),
+        ("targets: [{metric: energy_per_m_j, scenario: [a], at_most: 1}]", "scenario must be"),
     ],
 )
 def test_bad_targets_files_fail_with_one_line(tmp_path, capsys, text, match):
