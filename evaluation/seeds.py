@@ -185,7 +185,8 @@ def parse_targets(entries: list[Any], where: str) -> list[Target]:
     return targets
 
 
-def _read(directory: Path) -> dict[str, Any]:
+def read_evaluation(directory: Path) -> dict[str, Any]:
+    """The metrics.json of an ``evaluate.py --out`` folder (or the file itself)."""
     path = directory / "metrics.json" if directory.is_dir() else directory
     try:
         return json.loads(path.read_text())
@@ -193,7 +194,7 @@ def _read(directory: Path) -> dict[str, Any]:
         raise EvaluationError(f"{path}: not an evaluation's metrics.json ({exc})") from None
 
 
-def _episodes(
+def episodes_of(
     document: dict[str, Any], controller: str, scenario: str | None = None
 ) -> list[dict[str, Any]]:
     """The episodes of ``controller`` in every scenario (or in ``scenario`` only)."""
@@ -211,7 +212,7 @@ def _episodes(
     return [e for s in chosen for e in s["episodes"]]
 
 
-def _check_same_episodes(documents: list[dict[str, Any]], sources: list[Path]) -> None:
+def check_same_episodes(documents: list[dict[str, Any]], sources: list[Path]) -> None:
     """Every evaluation ran the same suite on the same episode seeds (else no paired claim)."""
     first = [(s["name"], s["seeds"]) for s in documents[0]["scenarios"]]
     for document, source in zip(documents[1:], sources[1:], strict=True):
@@ -235,9 +236,9 @@ def aggregate(
     ``references``: further evaluations of the same episodes (e.g. ``evaluate.py --controller
     los --gains FILE``) whose controllers join the baselines.
     """
-    documents = [_read(s) for s in sources]
-    extra = [_read(r) for r in references]
-    _check_same_episodes([*documents, *extra], [*sources, *references])
+    documents = [read_evaluation(s) for s in sources]
+    extra = [read_evaluation(r) for r in references]
+    check_same_episodes([*documents, *extra], [*sources, *references])
     baseline_documents = {c: documents[0] for c in documents[0]["results"] if c != subject}
     for document in extra:
         for c in document["results"]:
@@ -249,7 +250,7 @@ def aggregate(
         "seeds": len(documents),
         "sources": [str(s) for s in sources],
         "suite": documents[0]["suite"],
-        "episodes_per_seed": len(_episodes(documents[0], subject)),
+        "episodes_per_seed": len(episodes_of(documents[0], subject)),
         "confidence": CONFIDENCE,
         "metrics": {},
         "targets": [],
@@ -257,7 +258,7 @@ def aggregate(
     for metric in wanted:
         for statistic in STATISTICS:
             per_seed = [
-                seed_statistic([e.get(metric) for e in _episodes(d, subject)], statistic)
+                seed_statistic([e.get(metric) for e in episodes_of(d, subject)], statistic)
                 for d in documents
             ]
             mean, interval = mean_interval_over_seeds(per_seed)
@@ -267,7 +268,7 @@ def aggregate(
                 "ci95": interval,
                 "baselines": {
                     c: seed_statistic(
-                        [e.get(metric) for e in _episodes(baseline_documents[c], c)], statistic
+                        [e.get(metric) for e in episodes_of(baseline_documents[c], c)], statistic
                     )
                     for c in controllers
                 },
@@ -275,7 +276,7 @@ def aggregate(
     for target in targets:
         values = [
             seed_statistic(
-                [e.get(target.metric) for e in _episodes(d, subject, target.scenario)],
+                [e.get(target.metric) for e in episodes_of(d, subject, target.scenario)],
                 target.statistic,
             )
             for d in documents
@@ -286,7 +287,7 @@ def aggregate(
                     f"target {target.text}: {target.relative_to!r} is not in the evaluation; "
                     f"it has {sorted(controllers)}"
                 )
-            episodes = _episodes(
+            episodes = episodes_of(
                 baseline_documents[target.relative_to], target.relative_to, target.scenario
             )
             reference = seed_statistic([e.get(target.metric) for e in episodes], target.statistic)
