@@ -242,7 +242,8 @@ def aggregate(
     baseline_documents = {c: documents[0] for c in documents[0]["results"] if c != subject}
     for document in extra:
         for c in document["results"]:
-            baseline_documents.setdefault(c, document)
+            if c != subject:  # a reference may hold one seed's subject beside its baseline
+                baseline_documents.setdefault(c, document)
     controllers = list(baseline_documents)
     wanted = list(dict.fromkeys([*metrics, *(t.metric for t in targets)]))
     out: dict[str, Any] = {

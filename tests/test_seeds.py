@@ -69,7 +69,8 @@ def test_a_reference_evaluation_adds_its_controllers_as_baselines(tmp_path):
     documents = [_document([10.0, 12.0], [20.0, 22.0], 60.0) for _ in range(2)]
     reference = _document([15.0, 17.0], [20.0, 22.0], 50.0)
     reference["results"] = {"los-tuned": reference["results"]["policy"], **reference["results"]}
-    del reference["results"]["policy"]
+    # The reference keeps its own "policy" (one seed's, as evaluate.py --run --baseline
+    # writes it): not a baseline, and not one of the seeds.
     (tmp_path / "ref").mkdir()
     (ref,) = _write(tmp_path / "ref", [reference])
     target = Target("convergence_time_s", "median", 1.0, at_most=True, relative_to="los-tuned")
