@@ -4,7 +4,6 @@
         [--sweep docs/gait_sweep.json] [--reference EVAL_DIR] EVAL_DIR...
     python -m evaluation.gait_plane trace --run RUN --out docs/gait_trace.png [--suite S]
 
-
 ``plane``: the energy-per-metre vs speed plane. Every gait of the sweep (``python -m
 baselines.gait_sweep``'s document) faint, its front and 0.9x the front (the track's energy
 target); each baseline of the evaluations (``--reference``: a further evaluation of the same
@@ -110,13 +109,15 @@ def plot_plane(
     baselines: dict[str, list[tuple]],
     seeds: int,
 ) -> None:
-    """The plane: sweep gaits (faint), front, 0.9x front, baselines, the subject with CIs."""
+    """The plane: sweep gaits (faint), front, 0.9x front, baselines, the subject's seeds and
+    their mean with its intervals (the axis starts at 0.8x the front's lowest J/m; an interval
+    reaching below is drawn to it)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    fig, ax = plt.subplots(figsize=(9.5, 4.8))
     gaits = [p for p in sweep["points"] if p["energy_per_m_j"]]
     ax.scatter(
         [p["speed_m_s"] for p in gaits],
@@ -133,11 +134,22 @@ def plot_plane(
     ax.plot(x, TARGET_FRACTION * y, "k--", lw=0.9, label=f"{TARGET_FRACTION:g}x front (target)")
     for (name, xy), marker in zip(baselines.items(), "s^Dv", strict=False):
         ax.scatter(*zip(*xy, strict=True), s=45, marker=marker, label=name, zorder=3)
+    ax.scatter(
+        [v for p in points for v in p["speed_per_seed"]],
+        [e for p in points for e in p["energy_per_seed"]],
+        s=12,
+        color="tab:red",
+        alpha=0.4,
+        label=f"{SUBJECT}, each seed",
+    )
+    bottom = 0.8 * float(np.min(y))  # the axis starts below the front
+    energy = np.array([p["energy"] for p in points])
+    half = np.array([p["energy_half"] or 0.0 for p in points])
     ax.errorbar(
         [p["speed"] for p in points],
-        [p["energy"] for p in points],
+        energy,
         xerr=[p["speed_half"] or 0.0 for p in points],
-        yerr=[p["energy_half"] or 0.0 for p in points],
+        yerr=[np.clip(np.minimum(half, energy - bottom), 0.0, None), half],  # to the axis
         fmt="*",
         ms=11,
         color="tab:red",
@@ -150,10 +162,11 @@ def plot_plane(
             p["commanded_speed"], color="tab:red", ls=":", lw=1, label="v*" if k == 0 else None
         )
     ax.set_yscale("log")
+    ax.set_ylim(bottom=bottom)
     ax.set_xlabel("steady along-path speed [m/s]")
     ax.set_ylabel("steady energy per metre [J/m]")
     ax.set_title("Gait modulation: energy per metre vs speed (steady state)")
-    ax.legend(fontsize=7.5, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
