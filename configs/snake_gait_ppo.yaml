@@ -13,16 +13,20 @@
 # steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
 # Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the
 # front's (<= 19.5, 36.3, 51.4 J/m).
-# STATUS: NOT at the targets; one seed (pretrained/snake_gait_ppo, seed 0, 2M steps, the
-# steering track's PPO settings and observation cut plus the command fields), on the
-# gait-modulation suite with --episodes 5 (15 episodes) beside los-sweep:
-#   v* [m/s]   speed error      steady |p_y|     steady J/m (los-sweep)   converged
-#   0.045      -2.6 %           0.068 m          20.6 (21.7)              5/5, median 41.9 s (73.3)
-#   0.100      -27.8 %          0.046 m          40.0 (39.8)              5/5, median 14.3 s (26.1)
-#   0.155      -11.6 %          0.010 m          55.8 (57.0)              5/5, median 22.9 s (23.6)
-# It follows the path and converges sooner than los-sweep, but swims 3-28 % below v*, so its
-# energy per metre is not comparable at v* (the front rises with speed). Only the slowest speed
-# is within 5 %; steady |p_y| <= 0.03 m holds at the fastest only. Five seeds: not done.
+# STATUS: NOT at the targets. Speed weight 200 (was 50, which swam 3-28 % below v*); five seeds
+# (2M steps, 180-320 s each on the shared 2 cores), each on the gait-modulation suite with
+# --episodes 20, aggregated by python -m evaluation.seeds --targets configs/targets/snake_gait.yaml
+# (mean over seeds [95 % t interval]; docs/tasks.md#gait-modulation-policy-why-it-swam-slow-the-screening-five-seeds):
+#   v* [m/s]   speed error              steady |p_y| [m]    steady J/m (target, los-sweep)
+#   0.045      -5.8 % [-32, +21]        1.29 [-0.16, 2.73]  164 [-227, 555] (19.5, 21.7)
+#   0.100      -2.4 % [-8.0, +3.2]      0.76 [-0.83, 2.36]  71.1 [-8.3, 151] (36.3, 39.8)
+#   0.155      -1.3 % [-2.5, -0.04] met 0.31 [-0.24, 0.85]  66.9 [53.9, 80.0] missed (51.4, 57.0)
+# It holds v* within 1.2 % at 0.1 and 0.155 m/s in four seeds of five, but only seed 0
+# (pretrained/snake_gait_ppo: -5.9/-0.8/-0.7 %, 0.088/0.010/0.060 m, 20.0/36.2/62.9 J/m,
+# converged 15, 20, 20 of 20) converges at every speed: seeds 1-4 swim parallel to the path at
+# v*; 31 % of the 300 episodes converge (speed weight 50, five seeds: 73 %, but within 5 % of v*
+# in 5 of 15 seed-speeds against 9 of 15). Energy <= 0.9x the front: only seed 0 at 0.1 m/s
+# (0.90x); the policy's steady gaits are the front's own sinusoidal gaits.
 experiment:
   name: snake_gait_ppo
   seed: 0
@@ -41,7 +45,7 @@ env:
     start_offset_range: [0.5, 3.0]     # m, random side: the gait suite's start distribution
     start_heading_max_deg: 100.0
     progress_weight: 0.0               # the speed term replaces it (progress pays going fast)
-    speed_weight: 50.0                 # 1 cm/s of speed error costs 0.5 per second
+    speed_weight: 200.0                # 1 cm/s of speed error costs 2 per second (50: 3-28 % slow)
     cross_track_weight: 10.0           # as the steering track: hold the path
     energy_weight: 0.1                 # 10 % of 40 J/m at 0.1 m/s is 0.04 per second
     out_of_band_weight: 2.0            # as the steering track: prices convergence time

@@ -24,9 +24,11 @@ env:
     - 3.0
     start_heading_max_deg: 100.0
     progress_weight: 0.0
-    speed_weight: 50.0
+    speed_weight: 200.0
     cross_track_weight: 10.0
     energy_weight: 0.1
+    out_of_band_weight: 2.0
+    on_path_weight: 2.0
     observation_fields:
     - cross_track_error
     - heading_error
@@ -34,8 +36,6 @@ env:
     - previous_action
     - commanded_speed
     - filtered_path_speed
-    out_of_band_weight: 2.0
-    on_path_weight: 2.0
   n_envs: 64
   vectorization: native
   normalize:
