@@ -131,6 +131,50 @@ def test_the_corridor_penalty_applies_only_on_leaving():
         assert not terminated and info["reward_terms"]["corridor"] == 0.0
 
 
+def _lqr_square(**kwargs):
+    """The LQR on the true state around the square (no actuator errors, no sensing): the
+    reward terms and legs per step, and the episode metrics."""
+    from baselines.lqr import LQRPolicy
+
+    env = BatoidWaypointEnv(course="square", **kwargs)
+    policy = LQRPolicy(env)
+    obs, _ = env.reset(seed=0)
+    rewards, terms, segments, positions = [], [], [], []
+    while True:
+        obs, reward, terminated, truncated, info = env.step(policy.act(obs))
+        rewards.append(reward)
+        terms.append(info["reward_terms"]["overshoot"])
+        segments.append(info["segment"])
+        positions.append(info["position"])
+        if terminated or truncated:
+            return env, np.array(rewards), np.array(terms), np.array(segments), info
+
+
+def test_the_overshoot_term_prices_each_corner_till_the_robot_is_back_on_its_leg():
+    """overshoot_weight w: -w * control_period * (distance from the corner's two legs) from
+    the switch to a leg until the robot is back on it, on the true state; its largest value
+    at each corner is the corner overshoot metric's. Off (0, the default): zero, and the
+    rewards are otherwise the same."""
+    weight = 3.0
+    _, rewards_off, terms_off, _, _ = _lqr_square()
+    env, rewards, terms, segments, info = _lqr_square(overshoot_weight=weight)
+    assert np.all(terms_off == 0.0) and np.all(terms <= 0.0)
+    np.testing.assert_allclose(rewards, rewards_off + terms, rtol=0, atol=1e-12)
+    assert info["episode_metrics"]["completed"]
+    distance = -terms / (weight * env.control_period)
+    corners = []
+    for leg in (1, 2, 3):
+        on_leg = np.flatnonzero(segments == leg)
+        priced = np.flatnonzero(distance[on_leg] > 0)
+        assert priced.size > 0 and np.array_equal(priced, np.arange(priced.size))  # a prefix
+        corners.append(distance[on_leg].max())
+    assert np.all(distance[segments == 0] == 0.0)  # no corner before the first leg's end
+    metrics = info["episode_metrics"]
+    assert max(corners) == pytest.approx(metrics["max_corner_overshoot_m"], rel=1e-12)
+    assert np.mean(corners) == pytest.approx(metrics["mean_corner_overshoot_m"], rel=1e-12)
+    assert metrics["max_corner_overshoot_m"] > 0.5  # the LQR overshoots the square (test_lqr)
+
+
 def test_divergence_terminates_with_flag_and_no_nan():
     env = BatoidWaypointEnv(course="line")
     obs, _ = env.reset(seed=0)
@@ -222,6 +266,7 @@ def test_rgb_array_render_shows_a_frame():
         ({"frequency_range_hz": (2.0, 1.0)}, ValueError, "frequency"),
         ({"params": {"fins": 4}}, TypeError, "fins"),
         ({"start_offset_range": (2.0, 1.0)}, ValueError, "start_offset_range"),
+        ({"overshoot_weight": -1.0}, ValueError, "overshoot_weight"),
         ({"render_mode": "human"}, ValueError, "render_mode"),
     ],
 )

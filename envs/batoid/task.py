@@ -25,7 +25,7 @@ from envs.batoid.sensing import ESTIMATORS, SensedState
 from envs.batoid.sensors import SensorConfig
 from envs.batoid.simulator import BatoidPhysics, BatoidSimulator
 from envs.batoid.thrust import GaitBounds
-from envs.common.metrics import corner_overshoot, corner_overshoot_stats
+from envs.common.metrics import corner_excursion, corner_overshoot, corner_overshoot_stats
 from envs.common.observation import ObservationField, ObservationLayout
 from envs.common.path import CourseBatch
 from envs.common.task import OBSERVATION_BOUND, PathTask
@@ -84,6 +84,7 @@ class BatoidTaskConfig:
     completion_bonus: float = 10.0
     divergence_penalty: float = 10.0
     corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
+    overshoot_weight: float = 0.0  # per metre-second off a corner's legs, till back (0: off)
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
@@ -147,6 +148,7 @@ class BatoidTaskConfig:
             "completion_bonus",
             "divergence_penalty",
             "corridor_penalty",
+            "overshoot_weight",
         )
         require_numbers(self, weights, 0.0, strict=False)
         try:
@@ -344,6 +346,11 @@ class BatoidWaypointTask(PathTask):
         self._trail_position = np.zeros((num_envs, 1, 2))
         self._trail_segment = np.zeros((num_envs, 1), dtype=np.int64)
         self._rows = np.arange(num_envs)
+        # The corner reward term's account: the leg each robot was on at the last step and
+        # whether it is still out of the corner at that leg's start (not yet back on the leg).
+        self._corner_leg = np.zeros(num_envs, dtype=np.int64)
+        self._corner_open = np.ones(num_envs, dtype=bool)
+        self._zeros = np.zeros(num_envs)  # the value of a reward term at weight 0
 
     # ---- actions -----------------------------------------------------------------------------
     def gait_from_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -379,6 +386,7 @@ class BatoidWaypointTask(PathTask):
             else course_waypoints(cfg.course, rng)
         )
         self.courses.set_course(index, waypoints)
+        self._corner_leg[index], self._corner_open[index] = 0, True
         if cfg.draws_starts:
             offset = rng.uniform(*cfg.start_offset_range) * rng.choice((-1.0, 1.0))
             heading = math.radians(
@@ -483,11 +491,37 @@ class BatoidWaypointTask(PathTask):
             "observation": obs,
         }
 
+    def corner_excursion(self, position: np.ndarray) -> np.ndarray:
+        """Each robot's distance [m] from the two legs of the corner at its current leg's start
+        while it is not yet back on that leg (:func:`envs.common.metrics.corner_excursion`,
+        the per-step quantity whose maximum is the corner overshoot metric), else 0; first
+        leg: 0. Updates the account, so call it once per step, after the legs switched."""
+        segment = self.courses.segment
+        self._corner_open |= segment != self._corner_leg  # a new leg: its corner is open
+        self._corner_leg[:] = segment
+        out = np.zeros(self.num_envs)
+        rows = np.flatnonzero(self._corner_open & (segment >= 1))
+        if rows.size:
+            leg, waypoints = segment[rows], self.courses.waypoints
+            distance, back = corner_excursion(
+                position[rows],
+                waypoints[rows, leg - 1],
+                waypoints[rows, leg],
+                waypoints[rows, leg + 1],
+            )
+            out[rows] = distance
+            self._corner_open[rows] = ~back
+        return out
+
     def reward_terms(self, m, progress, step_energy, completed) -> dict[str, np.ndarray]:
         cfg = self.config
+        dt = self.control_period
         return {
             "progress": cfg.progress_weight * progress,
-            "cross_track": (-cfg.cross_track_weight * self.control_period) * np.abs(m["cross"]),
+            "cross_track": (-cfg.cross_track_weight * dt) * np.abs(m["cross"]),
+            "overshoot": (-cfg.overshoot_weight * dt) * self.corner_excursion(m["position"])
+            if cfg.overshoot_weight
+            else self._zeros,
             "energy": -cfg.energy_weight * step_energy,
             "completion": cfg.completion_bonus * completed,
             # The step that ends the episode by leaving the corridor (episode_ends' rule).

@@ -138,10 +138,32 @@ CORNER_BAND = 0.25  # [m], "back within 0.25 m of the next leg"
 
 
 def segment_distance(points: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-    """Distance of ``points`` (T, 2) from the segment ``start``-``end`` [m], (T,)."""
+    """Distance of ``points`` (T, 2) from the segment ``start``-``end`` [m], (T,); ``start``
+    and ``end`` are one segment (2,) or one per point (T, 2)."""
+    points = np.asarray(points, dtype=float)
     d = np.asarray(end, dtype=float) - start
-    t = np.clip((np.asarray(points) - start) @ d / (d @ d), 0.0, 1.0)
+    t = np.clip(np.sum((points - start) * d, axis=-1) / np.sum(d * d, axis=-1), 0.0, 1.0)
     return np.linalg.norm(points - (start + t[:, None] * d), axis=1)
+
+
+def corner_excursion(
+    points: np.ndarray,
+    before: np.ndarray,
+    corner: np.ndarray,
+    after: np.ndarray,
+    band: float = CORNER_BAND,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The two per-sample quantities of :func:`corner_overshoot` at the corner ``corner``
+    between the legs ``before``-``corner`` and ``corner``-``after`` (each (2,), or one corner
+    per point, (T, 2)): the distance of ``points`` (T, 2) from the corner's two legs [m], and
+    whether each point is back on the next leg (within ``band`` of it, at least ``band``
+    along it from the corner). The batoid task's corner reward term uses them step by step."""
+    points = np.asarray(points, dtype=float)
+    to_next = segment_distance(points, corner, after)
+    leg = np.asarray(after, dtype=float) - corner
+    along_next = np.sum((points - corner) * leg, axis=-1) / np.linalg.norm(leg, axis=-1)
+    back = (to_next <= band) & (along_next >= band)
+    return np.minimum(segment_distance(points, before, corner), to_next), back
 
 
 def corner_overshoot(
@@ -163,15 +185,10 @@ def corner_overshoot(
         start = reached[0]
         beyond = np.flatnonzero(segment[start:] > k)  # on the leg after the next one
         end = start + max(beyond[0], 1) if beyond.size else len(positions)
-        tail = positions[start:end]
-        to_next = segment_distance(tail, w[k], w[k + 1])
-        tangent = (w[k + 1] - w[k]) / np.linalg.norm(w[k + 1] - w[k])
-        along_next = (tail - w[k]) @ tangent
-        back = np.flatnonzero((to_next <= band) & (along_next >= band))
-        stop = back[0] + 1 if back.size else len(tail)
-        window = tail[:stop]
-        off_legs = np.minimum(segment_distance(window, w[k - 1], w[k]), to_next[:stop])
-        out[k - 1] = float(off_legs.max())
+        off_legs, back = corner_excursion(positions[start:end], w[k - 1], w[k], w[k + 1], band)
+        back = np.flatnonzero(back)
+        stop = back[0] + 1 if back.size else len(off_legs)
+        out[k - 1] = float(off_legs[:stop].max())
     return out
 
 
