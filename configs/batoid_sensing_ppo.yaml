@@ -27,7 +27,9 @@
 #   line, +-45 deg:     steady mean |e| 0.43 [0.23, 0.64] m (LQR 0.31 m)  < 0.1 m: missed
 # The square is where seeds disagree (completed 0.40-0.95); the energy saving is
 # accelerate-and-coast, which the quasi-steady thrust map makes cheap. What was tried and why
-# the misses: docs/sensing.md#learning-under-sensing.
+# the misses: docs/sensing.md#learning-under-sensing. Round 2 (overshoot_weight 4, whole-course
+# training episodes, progress_weight 20; seeds 0-2) finished more named courses (0.94) but
+# overshot as much and saved less energy, so this config stays as it is (docs/sensing.md#what-was-tried).
 experiment:
   name: batoid_sensing_ppo
   seed: 0
