@@ -1,20 +1,26 @@
 # Current track (issue 11): the steering track's policy (phi_0 only, LOS's authority and
-# information plus the CM velocity, which shows the drift) trained in random constant currents
-# up to 0.08 m/s, compared with integral LOS (paper gains, and the gains tuned for cross
-# currents in baselines/tuned/current/) on held-out random starts in 0.05-0.07 m/s cross
-# currents:
+# information plus the CM velocity) with integral LOS's extra information, the integral of p_y
+# (cross_track_integral, docs/envs.md#observations), trained in random constant currents of
+# 0.03-0.08 m/s, compared with integral LOS (paper gains, and the gains tuned for cross currents
+# in baselines/tuned/current/) on held-out random starts in 0.05-0.07 m/s cross currents:
 #   .venv/bin/python evaluate.py --run runs/snake_current_ppo/latest --suite randomized-current \
 #       --baseline ilos --episodes 20
-# Targets: converges in every episode, median convergence <= 0.5x paper-gain ILOS (and below
-# tuned ILOS), steady mean |p_y| <= 0.02 m.
-# STATUS: NOT at the targets; one seed (pretrained/snake_current_ppo, 2M steps, 674 s on shared
-# cores), 200 held-out episodes (docs/results.md): converges in 58 % (paper ILOS 100 %), median
-# convergence 47.2 s (paper ILOS 64.6 s, tuned ILOS 22.1 s), steady mean |p_y| 0.49 m (ILOS
-# 0.019 m): in some right-side currents it settles ~0.5 m off the path -- a memoryless policy
-# has no integral action, and it uses the drift it sees in the CM velocity for some currents
-# only. Tried: training currents up to 0.1 m/s for 3M steps, with cross-track weight 10 or 20:
-# worse (30-episode check: most scenarios 1.4-2.9 m off). Next: a recurrent or frame-stacked
-# observation, training currents concentrated on 0.05-0.07 m/s cross.
+# Targets (configs/targets/snake_current.yaml): converges in every episode, median convergence
+# <= 0.5x paper-gain ILOS and below tuned ILOS, steady mean |p_y| <= 0.02 m.
+# STATUS: NOT at the targets over seeds. Five seeds (train.py --set experiment.seed=K; 541-1158 s
+# each on 2 cores shared with 3-5 other jobs), each on the same 200 held-out episodes
+# (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline; python -m
+# evaluation.seeds --targets configs/targets/snake_current.yaml --reference <tuned ILOS's
+# evaluation>; docs/learning.md#the-current-track-what-integral-action-took):
+#   converged per seed 0.995, 0.32, 0.29, 0.93, 0.675 (mean 0.64 [0.23, 1.05]): missed
+#   median convergence / paper ILOS's 64.6 s: 0.73, never, never, 0.83, 1.73: missed
+#   steady mean |p_y| 0.014, 2.18, 2.58, 0.31, 0.20 m: not resolved
+# Seed 0 (pretrained/snake_current_ppo) converges in 199 of 200 episodes, median 47.0 s, and holds
+# 0.014 m (paper ILOS 64.6 s and 0.019 m; tuned ILOS 22.1 s and 0.016 m). The other seeds fail
+# mostly on one side: seeds 1 and 2 converge in none of the 100 episodes with the current flowing
+# to the path's left (+y), seed 4 in 42 of them. Why that side is not known (docs/learning.md).
+# The last shipped run, without the integral, converged in 58 % with 0.49 m. Next: a
+# mirror-symmetric (odd) policy, a(s) = (f(s) - f(Ms)) / 2, and finding the asymmetry.
 experiment:
   name: snake_current_ppo
   seed: 0
@@ -28,11 +34,16 @@ env:
     # LOS's information (p_y, theta_bar) plus the CM velocity and the last command; not the
     # gait phase nor the joint angles, with which PPO learns to swing phi_0 with the gait
     # cycle (faster, at several times the energy).
-    observation_fields: [cross_track_error, heading_error, path_velocity, previous_action]
-    max_episode_seconds: 60.0       # convergence takes ~20 s, the rest teaches holding the path
+    # ... plus the integral of p_y (integral LOS's information, docs/envs.md#observations):
+    # without it the policy settled up to 0.5 m off the path in some currents.
+    observation_fields:
+      [cross_track_error, heading_error, path_velocity, previous_action, cross_track_integral]
+    cross_track_integral_band: 0.3  # m: integral LOS's soft anti-windup (a 0.5 m band winds up)
+    max_episode_seconds: 120.0      # the integral acts over tens of seconds: the steady state
     start_offset_range: [0.5, 3.0]  # m, random side: the evaluation's randomized distribution
     start_heading_max_deg: 100.0
-    random_current_max: 0.08        # m/s, uniform magnitude and direction per episode
+    random_current_max: 0.08        # m/s, uniform direction per episode and magnitude in
+    random_current_min: 0.03        # [0.03, 0.08] m/s: the evaluation's strong currents
     cross_track_weight: 10.0        # 10 x |p_y| per second: holding the path outweighs progress
     out_of_band_weight: 2.0         # 2 per second outside the 0.1 m band: prices convergence time
     on_path_weight: 2.0             # up to 2 per second within ~5 cm of the path
@@ -50,7 +61,7 @@ algo:
     batch_size: 2048
     n_epochs: 10
     learning_rate: 3.0e-4           # 1e-3 with 2048-sample updates drifted into phi_0 chatter
-    gamma: 0.99                     # 0.1 s steps: horizon ~10 s
+    gamma: 0.995                    # 0.1 s steps: horizon ~20 s, for the integral's slow effect
     log_std_init: -1.0              # exploration std 0.37 (11 deg of phi_0): noise costs torque
 train:
   total_timesteps: 2000000

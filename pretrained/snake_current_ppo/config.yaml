@@ -13,7 +13,8 @@ env:
     - heading_error
     - path_velocity
     - previous_action
-    max_episode_seconds: 60.0
+    - cross_track_integral
+    max_episode_seconds: 120
     start_offset_range:
     - 0.5
     - 3.0
@@ -23,6 +24,8 @@ env:
     out_of_band_weight: 2.0
     on_path_weight: 2.0
     energy_weight: 0.05
+    random_current_min: 0.03
+    cross_track_integral_band: 0.3
   n_envs: 64
   vectorization: native
   normalize:
@@ -42,7 +45,7 @@ algo:
     n_steps: 128
     batch_size: 2048
     n_epochs: 10
-    gamma: 0.99
+    gamma: 0.995
     gae_lambda: 0.95
     clip_range: 0.2
     ent_coef: 0.0
