@@ -19,7 +19,8 @@
 # 0.014 m (paper ILOS 64.6 s and 0.019 m; tuned ILOS 22.1 s and 0.016 m). The other seeds fail
 # mostly on one side: seeds 1 and 2 converge in none of the 100 episodes with the current flowing
 # to the path's left (+y), seed 4 in 42 of them; ILOS is symmetric within 5 % (docs/learning.md).
-# The last shipped run, without the integral, converged in 58 % with 0.49 m. Next: a
+# 4M steps lift seeds 1 and 2 only to 93 and 100 of 200 (still one-sided). The last shipped run,
+# without the integral, converged in 58 % with 0.49 m. Next: a
 # mirror-symmetric (odd) policy, a(s) = (f(s) - f(Ms)) / 2.
 experiment:
   name: snake_current_ppo
