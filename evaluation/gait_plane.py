@@ -23,7 +23,6 @@ joint offset phi_0 over time, and the filtered path speed against v*.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -37,7 +36,7 @@ from evaluation import EvaluationError
 from evaluation.arguments import OneLineParser, positive
 from evaluation.learned import load_run
 from evaluation.runner import scenario_env_kwargs
-from evaluation.seeds import check_same_episodes, episodes_of, read_evaluation
+from evaluation.seeds import check_same_episodes, controller_statistic, read_evaluation
 from evaluation.statistics import t_half_width
 from evaluation.suites import get_suite
 from robots import robot_for_env
@@ -63,11 +62,6 @@ def _commanded_speeds(document: dict[str, Any]) -> dict[str, float]:
     return speeds
 
 
-def _mean(episodes: list[dict[str, Any]], metric: str) -> float:
-    values = [float(e[metric]) for e in episodes if e.get(metric) is not None]
-    return float(np.mean(values)) if values else math.nan
-
-
 def seed_points(sources: list[Path], subject: str = SUBJECT) -> list[dict[str, Any]]:
     """Per commanded speed: each seed's mean steady speed and J/m over the scenario's
     episodes, their means over seeds and the 95 % t half-widths (None below two seeds)."""
@@ -77,7 +71,7 @@ def seed_points(sources: list[Path], subject: str = SUBJECT) -> list[dict[str, A
     for name, v in _commanded_speeds(documents[0]).items():
         point: dict[str, Any] = {"scenario": name, "commanded_speed": v}
         for key, metric in (("speed", SPEED), ("energy", ENERGY)):
-            per_seed = [_mean(episodes_of(d, subject, name), metric) for d in documents]
+            per_seed = [controller_statistic(d, subject, metric, "mean", name) for d in documents]
             point[f"{key}_per_seed"] = per_seed
             point[key] = float(np.mean(per_seed))
             point[f"{key}_half"] = t_half_width(np.asarray(per_seed))
@@ -96,7 +90,10 @@ def baseline_points(sources: list[Path], subject: str = SUBJECT) -> dict[str, li
             if controller == subject or controller in out:
                 continue
             out[controller] = [
-                tuple(_mean(episodes_of(document, controller, n), m) for m in (SPEED, ENERGY))
+                tuple(
+                    controller_statistic(document, controller, m, "mean", n)
+                    for m in (SPEED, ENERGY)
+                )
                 for n in names
             ]
     return out

@@ -212,6 +212,19 @@ def episodes_of(
     return [e for s in chosen for e in s["episodes"]]
 
 
+def controller_statistic(
+    document: dict[str, Any],
+    controller: str,
+    metric: str,
+    statistic: str,
+    scenario: str | None = None,
+) -> float:
+    """:func:`seed_statistic` of ``metric`` over ``controller``'s episodes in ``document``
+    (every scenario, or ``scenario`` only)."""
+    episodes = episodes_of(document, controller, scenario)
+    return seed_statistic([e.get(metric) for e in episodes], statistic)
+
+
 def check_same_episodes(documents: list[dict[str, Any]], sources: list[Path]) -> None:
     """Every evaluation ran the same suite on the same episode seeds (else no paired claim)."""
     first = [(s["name"], s["seeds"]) for s in documents[0]["scenarios"]]
@@ -258,28 +271,20 @@ def aggregate(
     }
     for metric in wanted:
         for statistic in STATISTICS:
-            per_seed = [
-                seed_statistic([e.get(metric) for e in episodes_of(d, subject)], statistic)
-                for d in documents
-            ]
+            per_seed = [controller_statistic(d, subject, metric, statistic) for d in documents]
             mean, interval = mean_interval_over_seeds(per_seed)
             out["metrics"][f"{statistic} {metric}"] = {
                 "per_seed": per_seed,
                 "mean": mean,
                 "ci95": interval,
                 "baselines": {
-                    c: seed_statistic(
-                        [e.get(metric) for e in episodes_of(baseline_documents[c], c)], statistic
-                    )
+                    c: controller_statistic(baseline_documents[c], c, metric, statistic)
                     for c in controllers
                 },
             }
     for target in targets:
         values = [
-            seed_statistic(
-                [e.get(target.metric) for e in episodes_of(d, subject, target.scenario)],
-                target.statistic,
-            )
+            controller_statistic(d, subject, target.metric, target.statistic, target.scenario)
             for d in documents
         ]
         if target.relative_to is not None:
@@ -288,10 +293,13 @@ def aggregate(
                     f"target {target.text}: {target.relative_to!r} is not in the evaluation; "
                     f"it has {sorted(controllers)}"
                 )
-            episodes = episodes_of(
-                baseline_documents[target.relative_to], target.relative_to, target.scenario
+            reference = controller_statistic(
+                baseline_documents[target.relative_to],
+                target.relative_to,
+                target.metric,
+                target.statistic,
+                target.scenario,
             )
-            reference = seed_statistic([e.get(target.metric) for e in episodes], target.statistic)
             values = [v / reference for v in values]
         mean, interval = mean_interval_over_seeds(values)
         out["targets"].append(
