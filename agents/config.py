@@ -109,6 +109,15 @@ class EnvConfig(_Strict):
         self.residual_base()  # residual errors
         return self
 
+    def mirror_signs(self) -> tuple[list[float], list[float]]:
+        """The signs of the env's observation and action in the mirror image of the state
+        (``mirror_symmetric`` policies); ValueError if the env declares none."""
+        task_config = ENV_SPECS[self.id].config_cls(**self.kwargs)
+        if not hasattr(task_config, "mirror_signs"):
+            raise ValueError(f"{self.id} declares no mirror symmetry")
+        observation, action = task_config.mirror_signs()
+        return observation.tolist(), action.tolist()
+
     def residual_base(self) -> Residual | None:
         """The base controller of a residual policy (None: the agent acts alone)."""
         if self.residual is None:
@@ -203,6 +212,12 @@ class AlgoConfig(_Strict):
     net_arch: list[int] = Field(default_factory=lambda: [64, 64], description="hidden layer sizes")
     ppo: PPOConfig = Field(default_factory=PPOConfig)
     sac: SACConfig = Field(default_factory=SACConfig)
+    mirror_symmetric: bool = Field(
+        False,
+        description="PPO only: build the env's mirror symmetry (the state reflected about the "
+        "path) into the policy, pi(M s) = A pi(s), by averaging the network over the state and "
+        "its image (agents/symmetric.py); the env must declare its mirror signs",
+    )
 
     @field_validator("net_arch")
     @classmethod
@@ -257,6 +272,13 @@ class Config(_Strict):
                     f"choose from {sorted(spec.scenarios)}"
                 )
         ppo = self.algo.ppo
+        if self.algo.mirror_symmetric:
+            if self.algo.name != "ppo" or ppo.use_sde:
+                raise ValueError("algo.mirror_symmetric: only for PPO without gSDE")
+            try:
+                self.env.mirror_signs()
+            except ValueError as err:
+                raise ValueError(f"algo.mirror_symmetric: {err}") from None
         if self.algo.name == "ppo" and ppo.batch_size > ppo.n_steps * self.env.n_envs:
             raise ValueError(
                 f"algo.ppo.batch_size: must not exceed algo.ppo.n_steps * env.n_envs "

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import torch
 import yaml
 from stable_baselines3 import PPO, SAC
@@ -63,6 +64,7 @@ from agents.config import Config, ConfigError, dump_config
 from agents.registry import ENV_SPECS
 from agents.run_folder import point_latest, reserve_run_dir
 from agents.stopping import STOP_SIGNALS, StopRequest
+from agents.symmetric import MirroredRunningMeanStd, MirrorSymmetricPolicy
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 TB_RUN_NAME = "run"
@@ -104,6 +106,8 @@ def make_vec_env(config: Config, seed: int) -> VecEnv:
             clip_reward=norm.clip_reward,
             gamma=config.algo.hyperparameters["gamma"],
         )
+        if config.algo.mirror_symmetric and norm.observation:
+            venv.obs_rms = MirroredRunningMeanStd(np.asarray(config.env.mirror_signs()[0]))
     return venv
 
 
@@ -115,8 +119,13 @@ def build_model(config: Config, venv: VecEnv):
         hyper["train_freq"] = (hyper["train_freq"], "step")
     else:  # a policy argument, not one of PPO's
         policy_kwargs["log_std_init"] = hyper.pop("log_std_init")
+    policy = "MlpPolicy"
+    if config.algo.mirror_symmetric:
+        policy = MirrorSymmetricPolicy
+        observation, action = config.env.mirror_signs()
+        policy_kwargs.update(observation_signs=observation, action_signs=action)
     return algo(
-        "MlpPolicy",
+        policy,
         venv,
         policy_kwargs=policy_kwargs,
         seed=config.experiment.seed,

@@ -34,12 +34,20 @@ class ObservationField:
     scale: float = 1.0  # "scaled": entry = value / scale
     unit: str = "-"  # unit of the decoded value
     description: str = ""
+    # The sign of each entry in the mirror image of the state (the robot and everything
+    # around it reflected about the path), for mirror-symmetric policies
+    # (agents/symmetric.py); None: the field declares none.
+    mirror: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.encoding not in ENCODINGS:
             raise ValueError(f"encoding must be one of {ENCODINGS} (got {self.encoding!r})")
         if self.size < 1 or (self.encoding == "sincos" and self.size != 2):
             raise ValueError(f"field {self.name!r}: bad size {self.size} for {self.encoding}")
+        if self.mirror is not None and (
+            len(self.mirror) != self.size or any(m not in (-1, 1) for m in self.mirror)
+        ):
+            raise ValueError(f"field {self.name!r}: mirror must be {self.size} signs (+-1)")
 
 
 class ObservationLayout:
@@ -86,6 +94,14 @@ class ObservationLayout:
         kept = [f for f in self.fields if f.name in names]
         columns = np.concatenate([np.arange(self[f.name].start, self[f.name].stop) for f in kept])
         return ObservationLayout(kept), columns
+
+    def mirror_signs(self) -> np.ndarray:
+        """The sign of every entry in the mirrored state (``ObservationField.mirror``);
+        ValueError naming the fields that declare none."""
+        undeclared = [f.name for f in self.fields if f.mirror is None]
+        if undeclared:
+            raise ValueError(f"observation field(s) {undeclared} declare no mirror image")
+        return np.concatenate([np.asarray(f.mirror, dtype=float) for f in self.fields])
 
     def value(self, observation: np.ndarray, name: str) -> np.ndarray:
         """Field ``name`` of observations (..., size) decoded to its unit: ``scaled`` fields

@@ -227,6 +227,13 @@ class SnakeTaskConfig:
         """The observation of the env these arguments make (``observation_fields`` kept)."""
         return self._observation_selection()[1]
 
+    def mirror_signs(self) -> tuple[np.ndarray, np.ndarray]:
+        """The signs of the observation and of the action in the mirror image of the state
+        about the path (y -> -y): the snake's dynamics, the path and the start and current
+        distributions are symmetric under it, which mirror-symmetric policies build in
+        (agents/symmetric.py, docs/envs.md#mirror-symmetry)."""
+        return self.observation_layout().mirror_signs(), np.asarray(action_mirror(self), float)
+
     def _observation_selection(
         self,
     ) -> tuple[ObservationLayout, ObservationLayout, np.ndarray | None]:
@@ -236,7 +243,7 @@ class SnakeTaskConfig:
             raise ValueError("observation_fields must be a list of field names")
         full = observation_layout(
             self.snake_params().n,
-            len(nominal_action(self)),
+            action_mirror(self),
             self.speed_commanded,
             cross_track_integral=self.integrates_cross_track,
         )
@@ -305,12 +312,22 @@ def physics_overrides(physics: str) -> dict:
 
 
 def observation_layout(
-    n: int, action_dim: int, commanded_speed: bool = False, cross_track_integral: bool = False
+    n: int,
+    action_mirror: tuple[int, ...],
+    commanded_speed: bool = False,
+    cross_track_integral: bool = False,
 ) -> ObservationLayout:
-    """The observation of ``SnakePathFollowing-v0`` for n links and ``action_dim`` actions;
-    ``commanded_speed``: with the two fields of a commanded path speed at the end;
-    ``cross_track_integral``: with the integral of p_y last."""
+    """The observation of ``SnakePathFollowing-v0`` for n links and actions whose mirror
+    signs are ``action_mirror`` (:func:`action_mirror`); ``commanded_speed``: with the two
+    fields of a commanded path speed at the end; ``cross_track_integral``: with the integral
+    of p_y last.
+
+    Each field declares its mirror image (``ObservationField.mirror``): reflected about the
+    path, p_y, theta_bar, the joint angles and rates, the cross velocity and the integral
+    change sign, and so does the gait phase's (sin, cos), since -alpha sin(x) = alpha
+    sin(x + pi) (docs/envs.md#mirror-symmetry)."""
     F = ObservationField
+    odd = (-1,)
     command = [
         F(
             "commanded_speed",
@@ -318,6 +335,7 @@ def observation_layout(
             scale=VELOCITY_SCALE,
             unit="m/s",
             description="commanded path speed v* of the episode",
+            mirror=(1,),
         ),
         F(
             "filtered_path_speed",
@@ -325,6 +343,7 @@ def observation_layout(
             scale=VELOCITY_SCALE,
             unit="m/s",
             description="CM speed along the path, filtered over one gait period",
+            mirror=(1,),
         ),
     ]
     return ObservationLayout(
@@ -335,19 +354,46 @@ def observation_layout(
                 scale=CROSS_TRACK_SCALE,
                 unit="m",
                 description="p_y, path frame, left positive",
+                mirror=odd,
             ),
-            F("heading_error", 2, "sincos", unit="rad", description="theta_bar - path angle"),
-            F("gait_phase", 2, "sincos", unit="rad", description="phase of the gait"),
-            F("joint_angles", n - 1, unit="rad", description="phi_i, joint 1 at the tail"),
-            F("joint_rates", n - 1, scale=JOINT_RATE_SCALE, unit="rad/s"),
+            F(
+                "heading_error",
+                2,
+                "sincos",
+                unit="rad",
+                description="theta_bar - path angle",
+                mirror=(-1, 1),
+            ),
+            F(
+                "gait_phase",
+                2,
+                "sincos",
+                unit="rad",
+                description="phase of the gait",
+                mirror=(-1, -1),
+            ),
+            F(
+                "joint_angles",
+                n - 1,
+                unit="rad",
+                description="phi_i, joint 1 at the tail",
+                mirror=odd * (n - 1),
+            ),
+            F("joint_rates", n - 1, scale=JOINT_RATE_SCALE, unit="rad/s", mirror=odd * (n - 1)),
             F(
                 "path_velocity",
                 2,
                 scale=VELOCITY_SCALE,
                 unit="m/s",
                 description="CM velocity along and across the path",
+                mirror=(1, -1),
             ),
-            F("previous_action", action_dim, description="the last action, as sent (clipped)"),
+            F(
+                "previous_action",
+                len(action_mirror),
+                description="the last action, as sent (clipped)",
+                mirror=tuple(action_mirror),
+            ),
             *(command if commanded_speed else []),
             *(
                 [
@@ -357,6 +403,7 @@ def observation_layout(
                         scale=CROSS_INTEGRAL_SCALE,
                         unit="m s",
                         description="integral of p_y b^2 / (b^2 + p_y^2), b the band",
+                        mirror=odd,
                     )
                 ]
                 if cross_track_integral
@@ -426,6 +473,14 @@ def _measure_and_observe(
             row[7 + 2 * k + i] = prev_action[b, i]
         for i in range(row.shape[0]):
             row[i] = min(max(row[i], -OBSERVATION_BOUND), OBSERVATION_BOUND)
+
+
+def action_mirror(config: SnakeTaskConfig) -> tuple[int, ...]:
+    """The sign of each action in the mirror image about the path: the offsets (phi_0 or
+    the joint offsets) change sign, omega and alpha do not."""
+    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    gait = int(config.modulate_frequency) + int(config.modulate_amplitude)
+    return (-1,) * offsets + (1,) * gait
 
 
 def gait_action_indices(config: SnakeTaskConfig) -> tuple[int | None, int | None]:
