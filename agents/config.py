@@ -244,6 +244,13 @@ class TrainConfig(_Strict):
         1, ge=1, description="torch intra-op threads (1 suits small MLPs and parallel workers)"
     )
     log_interval: int = Field(1, ge=1, description="PPO: rollouts between logs; SAC: episodes")
+    simulator_threads: int | None = Field(
+        None,
+        ge=1,
+        description="threads of the batched snake simulator (numba); None: all cores. Set 1 "
+        "when several trainings share the cores: oversubscribed parallel loops run several "
+        "times slower than one thread each",
+    )
 
     @field_validator("device")
     @classmethod

@@ -16,12 +16,13 @@ import json
 import signal
 import subprocess
 import time
-from collections.abc import Sequence
-from contextlib import ExitStack
+from collections.abc import Iterator, Sequence
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
+import numba
 import numpy as np
 import torch
 import yaml
@@ -153,6 +154,18 @@ def load_checkpoint(config: Config, checkpoint: Path, venv: VecEnv):
     return model
 
 
+@contextmanager
+def simulator_threads(threads: int) -> Iterator[None]:
+    """Run the compiled simulators' parallel loops on at most ``threads`` threads (numba's
+    limit is the number of cores), restoring the previous count afterwards."""
+    previous = numba.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
 def git_commit() -> str:
     try:
         out = subprocess.run(
@@ -250,6 +263,8 @@ def train(
     with ExitStack() as stack:
         if stop is None:
             stop = stack.enter_context(StopRequest())
+        if config.train.simulator_threads is not None:
+            stack.enter_context(simulator_threads(config.train.simulator_threads))
         return _train(config, run_dir, resume, changes or {}, progress, stop, extra_callbacks)
 
 

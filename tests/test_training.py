@@ -413,3 +413,29 @@ def test_ppo_log_std_init_sets_the_initial_policy_std():
     std = torch.exp(model.policy.log_std).detach().numpy()
     venv.close()
     assert std == pytest.approx([math.exp(-1.0)] * len(std))
+
+
+def test_simulator_threads_hold_during_training_and_are_restored(tmp_path):
+    """``train.simulator_threads`` caps numba's threads while the run trains (a callback
+    reads the count mid-run) and gives the previous count back afterwards."""
+    import numba
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from agents.training import train as train_run
+    from training_helpers import TINY_RUN
+
+    class ReadThreads(BaseCallback):
+        seen: set[int] = set()
+
+        def _on_step(self) -> bool:
+            self.seen.add(numba.get_num_threads())
+            return True
+
+    if numba.get_num_threads() < 2:
+        pytest.skip("numba runs one thread here: there is nothing to cap")
+    config = load_config(ROOT / "configs" / "smoke.yaml", [*TINY_RUN, "train.simulator_threads=1"])
+    before = numba.get_num_threads()
+    reader = ReadThreads()
+    train_run(config, run_dir=tmp_path / "run", progress=False, extra_callbacks=[reader])
+    assert reader.seen == {1}
+    assert numba.get_num_threads() == before
