@@ -420,9 +420,9 @@ def test_simulator_threads_hold_during_training_and_are_restored(tmp_path):
     reads the count mid-run) and gives the previous count back afterwards."""
     import numba
     from stable_baselines3.common.callbacks import BaseCallback
+    from training_helpers import TINY_RUN
 
     from agents.training import train as train_run
-    from training_helpers import TINY_RUN
 
     class ReadThreads(BaseCallback):
         seen: set[int] = set()
