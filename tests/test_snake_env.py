@@ -207,6 +207,30 @@ def test_out_of_band_term_prices_the_time_outside_the_convergence_band():
         np.testing.assert_allclose(terms, np.where(outside, -weight * 0.1, 0.0))
 
 
+def test_corridor_penalty_is_paid_once_on_the_step_that_leaves_the_corridor():
+    """``corridor_penalty`` adds -penalty on the step that ends the episode outside the
+    corridor and nothing before; 0 by default. Started 1.8 m off in a 1.85 m corridor, the
+    robot is turned away by a full phi_0 until it leaves."""
+    for penalty in (0.0, 500.0):
+        env = gym.make(
+            "SnakePathFollowing-v0",
+            scenario="lateral-parallel-1.8",
+            corridor_half_width=1.85,
+            corridor_penalty=penalty,
+        )
+        env.reset(seed=0)
+        terms, left = [], False
+        for _ in range(600):
+            _, _, terminated, truncated, info = env.step(np.ones(1))
+            terms.append(info["reward_terms"]["corridor"])
+            if terminated or truncated:
+                left = bool(info["left_corridor"])
+                break
+        env.close()
+        assert left
+        assert terms[-1] == -penalty and not any(terms[:-1])
+
+
 def test_on_path_term_is_a_gaussian_bonus_in_the_cross_track_error():
     """``on_path_weight`` adds w * dt * exp(-(p_y / on_path_width)^2); 0 by default."""
     for weight in (0.0, 3.0):

@@ -120,6 +120,7 @@ class SnakeTaskConfig:
     on_path_width: float = 0.05  # [m]
     speed_weight: float = 20.0  # per (m/s) of abs(v_along - v*) per second; with a command only
     divergence_penalty: float = 10.0
+    corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
@@ -194,6 +195,7 @@ class SnakeTaskConfig:
             "on_path_weight",
             "speed_weight",
             "divergence_penalty",
+            "corridor_penalty",
             "random_current_max",
         )
         require_numbers(self, weights, 0.0, strict=False)
@@ -729,6 +731,10 @@ class SnakePathTask(PathTask):
             "on_path": (cfg.on_path_weight * dt)
             * np.exp(-np.square(m["cross"] * (1.0 / cfg.on_path_width)))
             if cfg.on_path_weight
+            else zeros,
+            # The step that ends the episode by leaving the corridor (episode_ends' rule).
+            "corridor": -cfg.corridor_penalty * (abs_cross > cfg.corridor_half_width)
+            if cfg.corridor_penalty
             else zeros,
         }
         if self.speed_commanded:
