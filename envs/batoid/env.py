@@ -37,7 +37,7 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``force`` | 2 | [F_L, F_R] | F = (a+1)/2 * ``max_force`` [N] per fin, realized by the gait the thrust map inverts it to at the current surge (at most what the fin can give there) |
 
     ## Observation space
-    ``Box(-10, 10, (11 + k,), float32)``, declared by ``env.observation_layout`` (an
+    ``Box(-10, 10, (11 + k [+ 1] [+ 4],), float32)``, declared by ``env.observation_layout`` (an
     :class:`envs.common.observation.ObservationLayout`: names -> slices, decoding):
 
     | field (``observation_layout``) | index | observation | encoding |
@@ -50,6 +50,14 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``waypoint_bearing`` | 7, 8 | bearing to the next waypoint, relative to the heading | sin, cos |
     | ``next_turn`` | 9, 10 | turn at the next waypoint (0 on the last leg) | sin, cos |
     | ``previous_action`` | 11 .. | previous action (clipped) | as sent |
+    | ``cross_track_integral`` (``cross_track_integral=True``) | after ``previous_action`` | I = sum over steps of T e b^2 / (b^2 + e^2) on the current leg [m s], e the cross-track error at each step's end, b = ``cross_track_integral_band`` (0.3 m): ~ the integral of e near the leg, at most b / 2 per second far from it (the snake's soft anti-windup, ``docs/envs.md``); 0 at reset and at every leg switch; within +-30 m s | / 3 m s |
+    | ``fin_gait_error`` (``fin_error_estimate=True``) | next, 4 | per fin (L, R) the relative amplitude and frequency error [e_A, e_f] of the achieved gait, least squares over the episode's steps: e = sum c (m - c) / (p + sum c^2), c commanded, m read, p a small prior ((2 deg)^2, (0.1 Hz)^2); 0 at reset | / 0.1 |
+
+    The two extras (off by default: the observation is then the 11 + k features above) give a
+    memoryless policy the memory it lacks against the per-episode actuator errors: an integral
+    action, or the errors themselves. Under sensing both use what the robot knows: the
+    estimated cross-track error on the estimate's legs, and the flapper encoders' readings (the
+    true achieved gait without sensing).
 
     ## Sensing (``sensors``, off by default)
     With ``sensors=True`` (or a mapping of :class:`envs.batoid.sensors.SensorConfig` overrides,
@@ -78,6 +86,7 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``progress`` | distance gained along the course [m] | ``progress_weight`` (10) |
     | ``cross_track`` | -abs(cross-track) * control_period [m s] | ``cross_track_weight`` (1) |
     | ``overshoot`` | -(distance from the two legs of the corner at the current leg's start) * control_period [m s], from the switch to the leg until the robot is back on it (within 0.25 m, at least 0.25 m along it: the corner overshoot metric's window, whose maximum this distance is; :func:`envs.common.metrics.corner_excursion`); 0 on the first leg | ``overshoot_weight`` (0: off) |
+    | ``time`` | -control_period [s] on every step: a price on slow swimming | ``time_weight`` (0: off) |
     | ``energy`` | -input energy of both flappers this step [J] (cycle-mean input power of the commanded gait, :mod:`envs.batoid.actuator`, tabulated; force mode: the gait the thrust map inverts the forces to) | ``energy_weight`` (0.01) |
     | ``completion`` | 1 on the step that completes the course | ``completion_bonus`` (10) |
     | ``corridor`` | -1 on the step that leaves the corridor (abs(cross-track) > ``corridor_half_width``, not completed) | ``corridor_penalty`` (0: off) |
@@ -126,8 +135,9 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     ``start_offset_range``, ``start_heading_max_deg``, ``acceptance_radius``), robot
     (``params`` overrides of :class:`envs.batoid.params.BodyParams`, ``drag_form``,
     ``flapper_form``, ``actuator_errors``), sensing (``sensors``, ``estimator``), actions (``action_mode``, ``max_amplitude_deg``,
-    ``frequency_range_hz``, ``max_force``, ``control_period`` 0.25 s, ``dt`` 0.025 s), ends and
-    reward weights; plus ``render_mode`` (None or ``"rgb_array"``). Every number is checked
+    ``frequency_range_hz``, ``max_force``, ``control_period`` 0.25 s, ``dt`` 0.025 s), ends,
+    reward weights and the observation extras (``cross_track_integral``,
+    ``cross_track_integral_band``, ``fin_error_estimate``); plus ``render_mode`` (None or ``"rgb_array"``). Every number is checked
     (finite, in range; ``control_period`` <= 2 s, ``dt`` in [1e-4 s, control_period],
     ``max_episode_seconds`` None or <= one day); an error message starts with the argument's
     name (``params.m must be ...`` for a nested one).

@@ -36,6 +36,12 @@ CROSS_TRACK_SCALE = 1.0  # [m]
 VELOCITY_SCALE = 0.2  # [m/s]
 YAW_RATE_SCALE = 0.2  # [rad/s]
 DISTANCE_SCALE = 10.0  # [m]
+CROSS_INTEGRAL_SCALE = 3.0  # [m s] (as the snake's cross_track_integral)
+CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
+FIN_ERROR_SCALE = 0.1  # [-] relative gait error (the errors' sigma: 0.05 and 0.10)
+# The fin error estimate's prior weight (a command of this size, squared, read as error-free):
+# the estimate starts at 0 and moves to the encoders' least-squares value as commands add up.
+FIN_ERROR_PRIOR = (math.radians(2.0) ** 2, 0.1**2)  # amplitude [rad^2], frequency [Hz^2]
 
 ACTION_MODES = ("gait", "force")
 FLAPPER_FORMS = ("thesis", "physical")
@@ -85,6 +91,11 @@ class BatoidTaskConfig:
     divergence_penalty: float = 10.0
     corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
     overshoot_weight: float = 0.0  # per metre-second off a corner's legs, till back (0: off)
+    time_weight: float = 0.0  # per second of the episode, a price on slow swimming (0: off)
+    # Observation extras (appended after previous_action; off: the 11 + k features).
+    cross_track_integral: bool = False  # integral of the cross-track error on the current leg
+    cross_track_integral_band: float = 0.3  # [m] its soft anti-windup band b
+    fin_error_estimate: bool = False  # each fin's relative gait errors, from the encoders
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
@@ -101,6 +112,9 @@ class BatoidTaskConfig:
             raise ValueError(
                 f"flapper_form must be one of {FLAPPER_FORMS} (got {self.flapper_form!r})"
             )
+        for name in ("cross_track_integral", "fin_error_estimate"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false (got {getattr(self, name)!r})")
         for name in ("actuator_errors", "random_start"):
             value = getattr(self, name)
             if not (isinstance(value, bool) or value is None):
@@ -139,6 +153,7 @@ class BatoidTaskConfig:
             "corridor_half_width",
             "max_speed",
             "convergence_band",
+            "cross_track_integral_band",
         )
         require_numbers(self, positive, 0.0, strict=True)
         weights = (
@@ -149,6 +164,7 @@ class BatoidTaskConfig:
             "divergence_penalty",
             "corridor_penalty",
             "overshoot_weight",
+            "time_weight",
         )
         require_numbers(self, weights, 0.0, strict=False)
         try:
@@ -197,9 +213,32 @@ class BatoidTaskConfig:
         return GaitBounds(math.radians(self.max_amplitude_deg), *self.frequency_range_hz)
 
 
-def observation_layout(action_dim: int) -> ObservationLayout:
-    """The observation of ``BatoidWaypoint-v0`` with ``action_dim`` actions."""
+def observation_layout(
+    action_dim: int, cross_track_integral: bool = False, fin_error_estimate: bool = False
+) -> ObservationLayout:
+    """The observation of ``BatoidWaypoint-v0`` with ``action_dim`` actions; the two extras,
+    when on, follow ``previous_action`` (so the first 11 + k columns never move)."""
     F = ObservationField
+    extras = []
+    if cross_track_integral:
+        extras.append(
+            F(
+                "cross_track_integral",
+                1,
+                scale=CROSS_INTEGRAL_SCALE,
+                unit="m s",
+                description="integral of e b^2 / (b^2 + e^2) on the current leg, b the band",
+            )
+        )
+    if fin_error_estimate:
+        extras.append(
+            F(
+                "fin_gait_error",
+                2 * N_FINS,
+                scale=FIN_ERROR_SCALE,
+                description="relative amplitude and frequency error [e_A, e_f] per fin (L, R)",
+            )
+        )
     return ObservationLayout(
         [
             F(
@@ -240,6 +279,7 @@ def observation_layout(action_dim: int) -> ObservationLayout:
                 description="turn at the next waypoint (0 on the last leg)",
             ),
             F("previous_action", action_dim, description="the last action, as sent (clipped)"),
+            *extras,
         ]
     )
 
@@ -291,7 +331,7 @@ def _observe(
         row[10] = math.cos(turn[b])
         for i in range(prev_action.shape[1]):
             row[11 + i] = prev_action[b, i]
-        for i in range(row.shape[0]):
+        for i in range(11 + prev_action.shape[1]):
             row[i] = min(max(row[i], -OBSERVATION_BOUND), OBSERVATION_BOUND)
 
 
@@ -333,7 +373,18 @@ class BatoidWaypointTask(PathTask):
         self.thrust_map = self.sim.thrust_map
         self.gait_errors = GaitErrors() if config.gait_errors_on else None
         action_dim = config.action_dim
-        self._setup(config, num_envs, render_mode, action_dim, observation_layout(action_dim))
+        layout = observation_layout(
+            action_dim, config.cross_track_integral, config.fin_error_estimate
+        )
+        self._setup(config, num_envs, render_mode, action_dim, layout)
+        self._base_obs_dim = 11 + action_dim  # what the compiled kernel writes
+        # The observation extras' state (course_update): the integral of the (estimated)
+        # cross-track error on the current leg and the leg it integrates on; per fin the
+        # least-squares sums of the encoders' relative gait error, [A_L, f_L, A_R, f_R].
+        self.cross_integral = np.zeros(num_envs)
+        self._integral_leg = np.zeros(num_envs, dtype=np.int64)
+        self._error_num = np.zeros((num_envs, 2 * N_FINS))
+        self._error_den = np.zeros((num_envs, 2 * N_FINS))
         self.courses = CourseBatch(num_envs, config.acceptance_radius)
         sensors = config.sensor_config()
         self.sensed: SensedState | None = None  # what the robot knows (sensing on)
@@ -412,6 +463,10 @@ class BatoidWaypointTask(PathTask):
         self.prev_action[indices] = -1.0  # fins at rest (A = 0; F = 0)
         if self.sensed is not None:  # the first sample of the robots just placed at rest
             self.sensed.reset(indices, self._sensor_seeds, self.courses)
+        self.cross_integral[indices] = 0.0
+        self._integral_leg[indices] = 0
+        self._error_num[indices] = 0.0
+        self._error_den[indices] = 0.0
 
     def _record_trail(self, indices: np.ndarray | None = None) -> None:
         """The true position and leg of robots ``indices`` (default: all) at their current
@@ -434,7 +489,69 @@ class BatoidWaypointTask(PathTask):
     def course_update(self) -> np.ndarray:
         if self.sensed is not None:  # the sensors sample the step's end; the filter updates
             self.sensed.update()
-        return self.courses.update(self.sim.position)
+        reached = self.courses.update(self.sim.position)
+        if self.config.cross_track_integral:
+            self._integrate_cross_track()
+        if self.config.fin_error_estimate:
+            self._estimate_fin_errors()
+        return reached
+
+    def _known(self) -> tuple[np.ndarray, CourseBatch]:
+        """The robots' positions and course trackers as the robots know them: the estimate's
+        under sensing, else the truth."""
+        if self.sensed is not None:
+            return self.sensed.position, self.sensed.courses
+        return self.sim.position, self.courses
+
+    def _integrate_cross_track(self) -> None:
+        """The cross_track_integral field's state after a step: I += T e b^2 / (b^2 + e^2),
+        e the (estimated) cross-track error at the step's end on the (estimated) current leg,
+        b the band (the snake's soft anti-windup: ~e near the leg, at most b / 2 per second
+        far from it), within +-CROSS_INTEGRAL_LIMIT; 0 again on every new leg."""
+        position, courses = self._known()
+        cross = courses.errors(position)[1]
+        new_leg = courses.segment != self._integral_leg
+        self._integral_leg[:] = courses.segment
+        self.cross_integral[new_leg] = 0.0
+        band2 = self.config.cross_track_integral_band**2
+        self.cross_integral += (self.control_period * band2) * cross / (band2 + cross * cross)
+        np.clip(
+            self.cross_integral, -CROSS_INTEGRAL_LIMIT, CROSS_INTEGRAL_LIMIT, self.cross_integral
+        )
+
+    def _estimate_fin_errors(self) -> None:
+        """Add this step to each fin's least-squares estimate of its relative gait errors:
+        the encoders read achieved = commanded (1 + e) + noise, so e = sum c (m - c) /
+        (prior + sum c^2) over the steps, c the command and m the reading (amplitude and
+        frequency apart; a fin at rest says nothing of its amplitude error). Encoders under
+        sensing, else the achieved gait itself."""
+        amplitude, frequency = self.sim.commanded_gait
+        if self.sensed is not None:
+            meas = self.sensed.measurements
+            read_amplitude, read_frequency = meas.amplitude, meas.frequency
+        else:
+            read_amplitude, read_frequency = self.sim.achieved_gait
+        for j, (c, m) in enumerate(((amplitude, read_amplitude), (frequency, read_frequency))):
+            self._error_num[:, j::2] += c * (m - c)
+            self._error_den[:, j::2] += c * c
+
+    def _observe_extras(self, obs: np.ndarray) -> None:
+        """The observation extras (after previous_action), clipped like the rest."""
+        column = self._base_obs_dim
+        if self.config.cross_track_integral:
+            obs[:, column] = self.cross_integral / CROSS_INTEGRAL_SCALE
+            column += 1
+        if self.config.fin_error_estimate:
+            prior = np.tile(FIN_ERROR_PRIOR, N_FINS)
+            errors = self._error_num / (self._error_den + prior)
+            obs[:, column : column + 2 * N_FINS] = errors / FIN_ERROR_SCALE
+            column += 2 * N_FINS
+        np.clip(
+            obs[:, self._base_obs_dim :],
+            -OBSERVATION_BOUND,
+            OBSERVATION_BOUND,
+            obs[:, self._base_obs_dim :],
+        )
 
     def _observation(self, position, heading, body_velocity, yaw_rate, courses):
         """Course errors, the observation and the kernel's extra columns of robots at
@@ -457,6 +574,8 @@ class BatoidWaypointTask(PathTask):
             obs,
             out,
         )
+        if obs.shape[1] > self._base_obs_dim:
+            self._observe_extras(obs)
         return along, cross, obs, out
 
     def measure(self) -> dict[str, np.ndarray]:
@@ -523,6 +642,9 @@ class BatoidWaypointTask(PathTask):
             if cfg.overshoot_weight
             else self._zeros,
             "energy": -cfg.energy_weight * step_energy,
+            "time": np.full(self.num_envs, -cfg.time_weight * dt)
+            if cfg.time_weight
+            else self._zeros,
             "completion": cfg.completion_bonus * completed,
             # The step that ends the episode by leaving the corridor (episode_ends' rule).
             "corridor": -cfg.corridor_penalty

@@ -1,0 +1,157 @@
+"""``BatoidWaypoint-v0``'s memory for a memoryless policy (docs/sensing.md#round-3): the
+``cross_track_integral`` and ``fin_error_estimate`` observation extras, and the ``time_weight``
+reward term. All off by default; on, they change nothing but their own columns or term."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from baselines.lqr import LQRPolicy
+from envs.batoid.env import BatoidWaypointEnv
+from envs.batoid.task import CROSS_INTEGRAL_LIMIT
+
+
+def _rollout(env, steps: int, policy=None, seed: int = 4):
+    """Seeded random gait actions (or ``policy``): observations, rewards, infos, and per step
+    what the robot knows of its cross-track error and leg (the estimate's under sensing)."""
+    rng = np.random.default_rng(2)
+    obs, _ = env.reset(seed=seed)
+    observations, rewards, infos, known = [obs], [], [], []
+    for _ in range(steps):
+        action = policy.act(obs) if policy is not None else rng.uniform(-1, 1, 4)
+        obs, reward, terminated, truncated, info = env.step(action)
+        observations.append(obs)
+        rewards.append(reward)
+        infos.append(info)
+        task = env.task
+        position, courses = (
+            (task.sensed.position, task.sensed.courses)
+            if task.sensed is not None
+            else (task.sim.position, task.courses)
+        )
+        known.append((courses.errors(position)[1][0], int(courses.segment[0])))
+        if terminated or truncated:
+            break
+    return np.array(observations), np.array(rewards), infos, known
+
+
+def test_off_by_default_and_on_they_only_append_columns():
+    kwargs = {"course": "zigzag", "sensors": True, "max_episode_seconds": 40.0}
+    plain = BatoidWaypointEnv(**kwargs)
+    assert plain.observation_space.shape == (15,)
+    assert "cross_track_integral" not in plain.observation_layout.slices
+    obs0, rew0, info0, _ = _rollout(plain, 160)
+    both = BatoidWaypointEnv(cross_track_integral=True, fin_error_estimate=True, **kwargs)
+    assert both.observation_space.shape == (20,)
+    obs1, rew1, info1, _ = _rollout(both, 160)
+    np.testing.assert_array_equal(obs1[:, :15], obs0)
+    np.testing.assert_array_equal(rew1, rew0)
+    assert info1[-1]["episode_metrics"] == info0[-1]["episode_metrics"]
+    assert np.abs(obs1[:, 15:]).max() > 0.1 and np.all(np.abs(obs1) <= 10.0)
+    # The LQR reads its fields by name: the extras change none of its actions.
+    lqr = LQRPolicy(both)
+    np.testing.assert_array_equal(lqr.act(obs1), lqr.act(obs0))
+
+
+@pytest.mark.parametrize("sensors", [False, True])
+def test_the_cross_track_integral_integrates_the_known_error_on_each_leg(sensors):
+    """I += T e b^2 / (b^2 + e^2) with e the cross-track error the robot knows (the estimate's
+    under sensing, on the estimate's own legs), back to 0 on every new leg."""
+    band = 0.4
+    env = BatoidWaypointEnv(
+        course="square", sensors=sensors, cross_track_integral=True, cross_track_integral_band=band
+    )
+    obs, _, infos, known = _rollout(env, 1600, LQRPolicy(env))
+    observed = env.observation_layout.value(obs, "cross_track_integral")[:, 0]
+    assert observed[0] == 0.0
+    expected, integral, leg = [], 0.0, 0
+    for cross, segment in known:
+        if segment != leg:
+            integral, leg = 0.0, segment
+        integral += env.control_period * band**2 * cross / (band**2 + cross**2)
+        integral = min(max(integral, -CROSS_INTEGRAL_LIMIT), CROSS_INTEGRAL_LIMIT)
+        expected.append(integral)
+    np.testing.assert_allclose(observed[1:], expected, rtol=1e-5, atol=1e-6)
+    legs = np.array([segment for _, segment in known])
+    assert set(legs) >= {0, 1, 2, 3}  # the LQR reached the last leg: three resets checked
+    switches = np.flatnonzero(np.diff(legs)) + 1
+    for k in switches:  # just after a switch: one step's worth, at most T b / 2
+        assert abs(observed[1 + k]) <= env.control_period * band / 2 + 1e-6
+    assert np.abs(observed).max() > 0.1  # something was integrated
+    truth = np.array([info["cross_track_error"] for info in infos])
+    errors = np.array([cross for cross, _ in known])
+    if sensors:  # the estimate's error, not the truth's
+        assert 0.01 < np.abs(errors - truth).mean() < 0.5
+    else:
+        np.testing.assert_array_equal(errors, truth)
+
+
+def test_the_integral_grows_at_most_b_over_two_per_second_far_from_the_leg():
+    env = BatoidWaypointEnv(
+        course="line", start_cross_track=4.0, start_heading_deg=90.0, cross_track_integral=True
+    )
+    obs, _, _, known = _rollout(env, 40, policy=_Rest())
+    observed = env.observation_layout.value(obs, "cross_track_integral")[:, 0]
+    assert all(cross > 3.5 for cross, _ in known)
+    rate = np.diff(observed) / env.control_period
+    assert np.all(rate > 0) and np.all(rate <= 0.3 / 2 + 1e-6)  # the default band 0.3 m
+
+
+class _Rest:
+    def act(self, obs):
+        return -np.ones(4)  # both fins at rest
+
+
+@pytest.mark.parametrize("sensors", [False, True])
+def test_the_fin_error_estimate_finds_each_fins_miscalibration(sensors):
+    """From 0 at reset to the simulator's drawn errors (amplitude and frequency per fin),
+    from the encoders (noisy, under sensing) or the achieved gait (without)."""
+    env = BatoidWaypointEnv(
+        course="square", sensors=sensors, actuator_errors=True, fin_error_estimate=True
+    )
+    obs, _, _, _ = _rollout(env, 120)
+    estimate = env.observation_layout.value(obs, "fin_gait_error")
+    np.testing.assert_array_equal(estimate[0], np.zeros(4))
+    truth = env.task.sim.gait_errors[0]  # (2, fins): amplitude, frequency errors
+    expected = np.array([truth[0, 0], truth[1, 0], truth[0, 1], truth[1, 1]])
+    assert np.abs(expected).max() > 0.02  # errors were drawn
+    tolerance = 0.005 if sensors else 1e-3  # 0.3 deg / 0.01 Hz encoder noise, 120 steps
+    np.testing.assert_allclose(estimate[-1], expected, atol=tolerance)
+    # A new episode starts again from 0 (and draws new errors).
+    obs, _ = env.reset(seed=9)
+    np.testing.assert_array_equal(env.observation_layout.value(obs, "fin_gait_error"), 0.0)
+
+
+def test_the_fin_error_estimate_is_zero_without_actuator_errors():
+    env = BatoidWaypointEnv(course="line", actuator_errors=False, fin_error_estimate=True)
+    obs, _, _, _ = _rollout(env, 40)
+    np.testing.assert_allclose(env.observation_layout.value(obs, "fin_gait_error"), 0.0, atol=1e-12)
+
+
+def test_the_time_term_prices_every_second():
+    kwargs = {"course": "zigzag", "max_episode_seconds": 20.0}
+    _, rewards_off, infos_off, _ = _rollout(BatoidWaypointEnv(**kwargs), 100)
+    assert all(info["reward_terms"]["time"] == 0.0 for info in infos_off)
+    env = BatoidWaypointEnv(time_weight=0.7, **kwargs)
+    _, rewards, infos, _ = _rollout(env, 100)
+    terms = np.array([info["reward_terms"]["time"] for info in infos])
+    np.testing.assert_allclose(terms, -0.7 * env.control_period)
+    np.testing.assert_allclose(rewards, rewards_off + terms, rtol=0, atol=1e-12)
+    assert math.isclose(terms.sum(), -0.7 * 20.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"time_weight": -1.0}, "time_weight"),
+        ({"cross_track_integral_band": 0.0}, "cross_track_integral_band"),
+        ({"cross_track_integral": "yes"}, "cross_track_integral"),
+        ({"fin_error_estimate": 1}, "fin_error_estimate"),
+    ],
+)
+def test_bad_arguments_name_themselves(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        BatoidWaypointEnv(**kwargs)
