@@ -1,4 +1,4 @@
-"""``BatoidWaypoint-v0``'s memory for a memoryless policy (docs/sensing.md#round-3): the
+"""``BatoidWaypoint-v0``'s memory for a memoryless policy (docs/sensing.md#the-sensing-env): the
 ``cross_track_integral`` and ``fin_error_estimate`` observation extras, and the ``time_weight``
 reward term. All off by default; on, they change nothing but their own columns or term."""
 
