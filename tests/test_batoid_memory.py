@@ -11,7 +11,9 @@ import pytest
 
 from baselines.lqr import LQRPolicy
 from envs.batoid.env import BatoidWaypointEnv
+from envs.batoid.sensing import ConfirmingCourseBatch
 from envs.batoid.task import CROSS_INTEGRAL_LIMIT
+from envs.common.path import CourseBatch
 
 
 def _rollout(env, steps: int, policy=None, seed: int = 4):
@@ -155,3 +157,61 @@ def test_the_time_term_prices_every_second():
 def test_bad_arguments_name_themselves(kwargs, match):
     with pytest.raises(ValueError, match=match):
         BatoidWaypointEnv(**kwargs)
+
+
+def test_the_confirming_tracker_switches_only_with_its_margin():
+    """Past the normal line by the margin, or within acceptance_radius - margin of the
+    waypoint; margin 0 is CourseBatch's rule."""
+    course = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]])
+    cases = [  # position, switches without a margin, with 0.3 m
+        ((5.1, 0.35), True, False),  # past the normal line by 0.1 m, 0.36 m off the waypoint
+        ((5.31, 0.0), True, True),  # past it by 0.31 m
+        ((4.75, 0.3), True, False),  # inside the 0.5 m circle, outside 0.2 m
+        ((4.9, 0.1), True, True),  # inside 0.2 m
+        ((4.0, 0.0), False, False),
+    ]
+    for position, plain, confirmed in cases:
+        trackers = (CourseBatch(1, 0.5), ConfirmingCourseBatch(1, 0.5, 0.3))
+        for tracker, expected in zip(trackers, (plain, confirmed), strict=True):
+            tracker.set_course(0, course)
+            tracker.update(np.array([position]))
+            assert tracker.segment[0] == int(expected), (position, tracker)
+    big = ConfirmingCourseBatch(1, 0.5, 0.6)  # no circle left: only the line
+    big.set_course(0, course)
+    big.update(np.array([[4.99, 0.0]]))
+    assert big.segment[0] == 0
+    big.update(np.array([[5.61, 0.0]]))
+    assert big.segment[0] == 1
+
+
+def test_the_estimate_switch_margin_delays_the_estimates_legs_only():
+    """Same seed and actions: rewards and the true legs unchanged (the truth keeps its
+    rule), the estimate's legs switch later (never earlier) than without the margin."""
+    kwargs = {"course": "square", "sensors": True}
+    segments, rewards, actions, lqr_actions = [], [], [], []
+    for margin in (0.0, 0.4):
+        env = BatoidWaypointEnv(estimate_switch_margin=margin, **kwargs)
+        lqr = LQRPolicy(env)
+        obs, _ = env.reset(seed=1)
+        estimated, true, rew = [], [], []
+        for _ in range(600):
+            action = lqr.act(obs) if margin == 0.0 else lqr_actions[len(rew)]
+            obs, reward, terminated, truncated, info = env.step(action)
+            estimated.append(int(env.task.sensed.courses.segment[0]))
+            true.append(info["segment"])
+            rew.append(reward)
+            if margin == 0.0:
+                actions.append(action)
+            if terminated or truncated:
+                break
+        if margin == 0.0:
+            lqr_actions = actions
+        segments.append((np.array(estimated), np.array(true)))
+        rewards.append(np.array(rew))
+    np.testing.assert_array_equal(rewards[1], rewards[0])
+    np.testing.assert_array_equal(segments[1][1], segments[0][1])
+    plain, confirmed = segments[0][0], segments[1][0]
+    assert np.all(confirmed <= plain) and np.any(confirmed < plain)
+    assert confirmed.max() >= 2  # the estimate did switch, later
+    with pytest.raises(ValueError, match="estimate_switch_margin"):
+        BatoidWaypointEnv(estimate_switch_margin=-0.1)

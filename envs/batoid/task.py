@@ -78,6 +78,9 @@ class BatoidTaskConfig:
     # Sensing (docs/sensing.md): the policy observes the estimate, not the true state.
     sensors: bool | dict = False  # True, or SensorConfig overrides (sensing on); False: off
     estimator: str = "ekf"  # the state estimator under sensing
+    # [m] under sensing: the estimate's legs switch only this far past a waypoint's normal
+    # line (or this much inside its acceptance circle), 0: the true course's rule
+    estimate_switch_margin: float = 0.0
     # Episode end.
     max_episode_seconds: float | None = None  # None: 60 s + 10 s per metre of course
     corridor_half_width: float = 5.0  # [m] of |cross-track|
@@ -137,6 +140,7 @@ class BatoidTaskConfig:
         check_range("start_offset_range", self.start_offset_range, 0.0)
         check_number("max_amplitude_deg", self.max_amplitude_deg, 0.0, 89.0, True)
         check_range("frequency_range_hz", self.frequency_range_hz, 0.0, strict=True)
+        check_number("estimate_switch_margin", self.estimate_switch_margin, 0.0, 10.0)
         check_number("control_period", self.control_period, 0.0, MAX_CONTROL_PERIOD, True)
         check_number("dt", self.dt, MIN_INTEGRATION_STEP, self.control_period)
         check_number(
@@ -390,7 +394,12 @@ class BatoidWaypointTask(PathTask):
         self.sensed: SensedState | None = None  # what the robot knows (sensing on)
         if sensors is not None:
             self.sensed = SensedState(
-                self.sim, sensors, config.control_period, config.dt, config.acceptance_radius
+                self.sim,
+                sensors,
+                config.control_period,
+                config.dt,
+                config.acceptance_radius,
+                config.estimate_switch_margin,
             )
         self._sensor_seeds: list = []
         # The true robot's trail (position and leg per step) for the corner metrics.
