@@ -6,7 +6,8 @@ distributions are unchanged (``docs/envs.md#mirror-symmetry``). The optimal poli
 satisfies pi(M s) = A pi(s), with M and A the diagonal sign matrices of the observation and
 the action in the mirror image (the env declares them: ``SnakeTaskConfig.mirror_signs``). An
 unconstrained network need not learn that, and with one training seed in three it did not:
-it converged on one side of the path only (``docs/learning.md#mirror-symmetric-policies``).
+it converged on one side of the path only
+(``docs/learning.md#mirror-symmetric-policies-and-the-corridor-exit``).
 
 :class:`MirrorSymmetricPolicy` makes the symmetry exact by averaging the network over the
 state and its image: the mean action is (f(s) + A f(M s)) / 2 and the value (V(s) + V(M s))

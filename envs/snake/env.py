@@ -68,7 +68,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
     | ``on_path`` | +exp(-(p_y / ``on_path_width``)^2) * control_period [s] (width 0.05 m): a bonus that is steep within centimetres of the path, where the linear ``cross_track`` term gives a policy little to resolve | ``on_path_weight`` (0) |
     | ``speed`` (with a command only) | -abs(v_f - v*) * control_period [m], v_f the filtered along-path speed | ``speed_weight`` (20) |
-    | ``corridor`` | -1 on the step that leaves the corridor (abs(p_y) > ``corridor_half_width``): without it, leaving ends the episode's costs, which pays when they run at tens per second (see docs/learning.md#the-corridor-exit) | ``corridor_penalty`` (0: off) |
+    | ``corridor`` | -1 on the step that leaves the corridor (abs(p_y) > ``corridor_half_width``): without it, leaving ends the episode's costs, which pays when they run at tens per second (see docs/learning.md#mirror-symmetric-policies-and-the-corridor-exit) | ``corridor_penalty`` (0: off) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
 
     ## Starting state
