@@ -25,12 +25,16 @@ every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
 
 written to ``--markdown`` (default ``docs/results.md``) and between the marker comments
 ``<!-- results:begin -->`` and ``<!-- results:end -->`` of ``--readme`` (default
-``README.md``). Progress goes to stderr. Bad input: one line on stderr and exit code 2.
+``README.md``). Every run's statistics and verdicts are also kept beside the page
+(``docs/results.json``), so that ``--runs`` re-evaluates only the runs it names and rebuilds
+the others' sections from there. Progress goes to stderr. Bad input: one line on stderr and
+exit code 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -386,6 +390,34 @@ def evaluate_run(
     }
 
 
+# ---- the stored outcomes (``--runs``) -------------------------------------------------------
+def store(path: Path, outcomes: dict[str, dict[str, Any]]) -> None:
+    """Every run's outcome (statistics, verdicts, the figure's path relative to ``path``'s
+    folder), for the sections of the runs a later ``--runs`` does not re-evaluate."""
+    document = {
+        name: {
+            **{k: v for k, v in outcome.items() if k not in ("figure", "report")},
+            "figure": _relative(outcome["figure"], path.parent),
+        }
+        for name, outcome in outcomes.items()
+    }
+    write_json(document, path)
+
+
+def load_stored(path: Path) -> dict[str, dict[str, Any]]:
+    """The outcomes :func:`store` wrote (none if there is no such file)."""
+    if not path.is_file():
+        return {}
+    try:
+        document = json.loads(path.read_text())
+        return {
+            name: {**outcome, "figure": path.parent / outcome["figure"]}
+            for name, outcome in document.items()
+        }
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise EvaluationError(f"{path}: not a stored results file ({exc})") from None
+
+
 def _parser() -> argparse.ArgumentParser:
 
     p = OneLineParser(
@@ -399,7 +431,11 @@ def _parser() -> argparse.ArgumentParser:
         default=Path("pretrained/results.yaml"),
         help="the runs, baselines, targets and columns (default pretrained/results.yaml)",
     )
-    p.add_argument("--runs", help="comma-separated names of the table's runs (default: all)")
+    p.add_argument(
+        "--runs",
+        help="comma-separated names of the table's runs to evaluate (default: all); the "
+        "others' sections are rebuilt from the stored results beside --markdown (.json)",
+    )
     add_episode_arguments(p, episodes=20)
     p.add_argument(
         "--markdown",
@@ -440,7 +476,8 @@ def main(argv: list[str] | None = None) -> int:
     args.command = list(sys.argv[1:] if argv is None else argv)
     prog = "python -m evaluation.results"
     try:
-        columns, runs = load_table(args.table)
+        columns, table = load_table(args.table)
+        runs = table
         if args.runs:
             wanted = args.runs.split(",")
             unknown = sorted(set(wanted) - {r.name for r in runs})
@@ -451,9 +488,19 @@ def main(argv: list[str] | None = None) -> int:
         if readme is None:
             raise EvaluationError(f"--readme {args.readme}: no such file")
         replace_between_markers(readme, "", f"--readme {args.readme}")  # checked up front
+        stored = load_stored(args.markdown.with_suffix(".json"))
+        wanted = {r.name for r in runs}
+        missing = [e.name for e in table if e.name not in wanted and e.name not in stored]
+        if missing:
+            raise EvaluationError(
+                f"--runs: no stored results of {missing} in "
+                f"{args.markdown.with_suffix('.json')}; evaluate them too"
+            )
         sections = []
-        for entry in runs:
-            sections.append((entry, evaluate_run(entry, columns, args, args.figures)))
+        for entry in table:
+            if entry.name in wanted:
+                stored[entry.name] = evaluate_run(entry, columns, args, args.figures)
+            sections.append((entry, stored[entry.name]))
     except EvaluationError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
@@ -479,6 +526,7 @@ def main(argv: list[str] | None = None) -> int:
     args.markdown.parent.mkdir(parents=True, exist_ok=True)
     page = "# Results\n\n" + body(args.markdown.parent)
     args.markdown.write_text(page)
+    store(args.markdown.with_suffix(".json"), {e.name: o for e, o in sections})
     args.readme.write_text(
         replace_between_markers(readme, body(args.readme.parent), str(args.readme))
     )

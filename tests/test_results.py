@@ -70,6 +70,35 @@ def test_results_on_a_tiny_budget(tmp_path, capsys):
     assert len(doc["scenarios"]) == 3
 
 
+def test_runs_reevaluates_only_the_named_runs(tmp_path, capsys):
+    """--runs evaluates the runs it names; the others' sections come from the stored
+    results beside the page, and without them it refuses with one line."""
+    run = ROOT / "pretrained" / "snake_steer_ppo"
+    (tmp_path / "results.yaml").write_text(
+        "columns: [{metric: energy_per_m_j, statistic: mean}]\n"
+        f"runs:\n  a: {{run: {run}, suite: paper, baselines: [los]}}\n"
+        f"  b: {{run: {run}, suite: paper, baselines: [los]}}\n"
+    )
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{BEGIN}\n{END}\n")
+    page = tmp_path / "docs" / "results.md"
+    argv = ["--table", str(tmp_path / "results.yaml"), "--episodes", "1", "--max-seconds", "3"]
+    argv += ["--readme", str(readme), "--markdown", str(page), "--figures", str(tmp_path / "docs")]
+    argv += ["--reports", str(tmp_path / "reports")]
+    assert main([*argv, "--runs", "a"]) == 2  # nothing stored for b yet
+    assert "no stored results of ['b']" in capsys.readouterr().err
+    assert main(argv) == 0
+    stored = json.loads(page.with_suffix(".json").read_text())
+    assert set(stored) == {"a", "b"} and stored["b"]["figure"] == "results_b.png"
+    stored["b"]["controllers"]["policy"]["converged"] = 0.123  # marks b's stored section
+    page.with_suffix(".json").write_text(json.dumps(stored))
+    assert main([*argv, "--runs", "a"]) == 0
+    text = page.read_text()
+    a, b = text.split("### `b`")
+    assert "| `policy` | 12% |" in b and "12%" not in a  # b from the store, a evaluated
+    assert "](results_b.png)" in b and "](docs/results_b.png)" in readme.read_text()
+
+
 def test_verdicts_respect_the_interval():
     target = Target("convergence_time_s", "median", 20.0, at_most=True)
     assert judge([10.0, 11.0, 12.0, 13.0], None, target)["verdict"] == "met"
