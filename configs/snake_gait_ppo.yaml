@@ -13,20 +13,21 @@
 # steady_state_energy_per_m_j (against baselines.gait_sweep.best_energy_per_metre(v*, front)).
 # Targets: abs(speed_error_frac) <= 0.05, steady mean |p_y| <= 0.03 m, steady J/m <= 0.9x the
 # front's (<= 19.5, 36.3, 51.4 J/m).
-# STATUS: NOT at the targets. Speed weight 200 (was 50, which swam 3-28 % below v*); five seeds
-# (2M steps, 180-320 s each on the shared 2 cores), each on the gait-modulation suite with
-# --episodes 20, aggregated by python -m evaluation.seeds --targets configs/targets/snake_gait.yaml
-# (mean over seeds [95 % t interval]; docs/tasks.md#gait-modulation-policy-why-it-swam-slow-the-screening-five-seeds):
-#   v* [m/s]   speed error              steady |p_y| [m]    steady J/m (target, los-sweep)
-#   0.045      -5.8 % [-32, +21]        1.29 [-0.16, 2.73]  164 [-227, 555] (19.5, 21.7)
-#   0.100      -2.4 % [-8.0, +3.2]      0.76 [-0.83, 2.36]  71.1 [-8.3, 151] (36.3, 39.8)
-#   0.155      -1.3 % [-2.5, -0.04] met 0.31 [-0.24, 0.85]  66.9 [53.9, 80.0] missed (51.4, 57.0)
-# It holds v* within 1.2 % at 0.1 and 0.155 m/s in four seeds of five, but only seed 0
-# (pretrained/snake_gait_ppo: -5.9/-0.8/-0.7 %, 0.088/0.010/0.060 m, 20.0/36.2/62.9 J/m,
-# converged 15, 20, 20 of 20) converges at every speed: seeds 1-4 swim parallel to the path at
-# v*; 31 % of the 300 episodes converge (speed weight 50, five seeds: 73 %, but within 5 % of v*
-# in 5 of 15 seed-speeds against 9 of 15). Energy <= 0.9x the front: only seed 0 at 0.1 m/s
-# (0.90x); the policy's steady gaits are the front's own sinusoidal gaits.
+# STATUS: NOT at the energy targets; speed and path held, every episode converges. A
+# mirror-symmetric policy (algo.mirror_symmetric, docs/envs.md#mirror-symmetry; before it only
+# 31 % of the five seeds' episodes converged: seeds 1-4 swam parallel to the path). Five seeds
+# (2M steps, 353-456 s each on 2 cores shared with 2-3 other jobs), each on the gait-modulation
+# suite with --episodes 20, aggregated by python -m evaluation.seeds --targets
+# configs/targets/snake_gait.yaml (mean over seeds [95 % t interval];
+# docs/tasks.md#the-mirror-symmetric-policy-five-seeds):
+#   v* [m/s]   speed error                  steady |p_y| [m]       steady J/m (target, los-sweep)
+#   0.045      -6.1 % [-9.8, -2.4] n.r.     0.0077 [0.003, 0.013]  27.8 [22.1, 33.4] missed (19.5, 21.7)
+#   0.100      -2.5 % [-4.5, -0.5] met      0.0065 [0.006, 0.007]  38.7 [36.5, 41.0] missed (36.3, 39.8)
+#   0.155      -1.3 % [-3.0, +0.3] met      0.0106 [0.010, 0.011]  56.4 [55.2, 57.6] missed (51.4, 57.0)
+# 300 of 300 episodes converge (median 22.2 s; LOS at the paper gait 23.6 s). Energy <= 0.9x the
+# front is out of reach for this action space: the policy's steady gaits are the front's own
+# constant sinusoidal gaits (0.96-0.99x at 0.1 and 0.155 m/s, 1.28x at 0.045 m/s, where it also
+# swims 3-9 % slow). pretrained/snake_gait_ppo is seed 0.
 experiment:
   name: snake_gait_ppo
   seed: 0
@@ -62,6 +63,7 @@ env:
 algo:
   name: ppo
   net_arch: [64, 64]
+  mirror_symmetric: true               # the task's reflection about the path built in
   ppo:
     n_steps: 128                       # 64 x 128 = 8192 samples per update (docs/learning.md)
     batch_size: 2048

@@ -74,6 +74,7 @@ algo:
     train_freq: 1
     gradient_steps: 1
     ent_coef: auto
+  mirror_symmetric: true
 train:
   total_timesteps: 2000000
   checkpoint_interval: 100000
@@ -84,3 +85,4 @@ train:
   device: cpu
   torch_threads: 1
   log_interval: 1
+  simulator_threads: null
