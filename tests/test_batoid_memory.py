@@ -11,7 +11,6 @@ import pytest
 
 from baselines.lqr import LQRPolicy
 from envs.batoid.env import BatoidWaypointEnv
-from envs.batoid.sensing import ConfirmingCourseBatch
 from envs.batoid.task import CROSS_INTEGRAL_LIMIT
 from envs.common.path import CourseBatch
 
@@ -171,12 +170,12 @@ def test_the_confirming_tracker_switches_only_with_its_margin():
         ((4.0, 0.0), False, False),
     ]
     for position, plain, confirmed in cases:
-        trackers = (CourseBatch(1, 0.5), ConfirmingCourseBatch(1, 0.5, 0.3))
+        trackers = (CourseBatch(1, 0.5), CourseBatch(1, 0.5, 0.3))
         for tracker, expected in zip(trackers, (plain, confirmed), strict=True):
             tracker.set_course(0, course)
             tracker.update(np.array([position]))
             assert tracker.segment[0] == int(expected), (position, tracker)
-    big = ConfirmingCourseBatch(1, 0.5, 0.6)  # no circle left: only the line
+    big = CourseBatch(1, 0.5, 0.6)  # no circle left: only the line
     big.set_course(0, course)
     big.update(np.array([[4.99, 0.0]]))
     assert big.segment[0] == 0

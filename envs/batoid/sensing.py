@@ -23,35 +23,6 @@ ESTIMATORS = ("ekf",)
 SENSOR_STREAM = 1  # spawn key of the sensors' random stream (the task's is the seed itself)
 
 
-class ConfirmingCourseBatch(CourseBatch):
-    """A course tracker that switches legs only with a margin: when the position is ``margin``
-    past the normal line through the current leg's end waypoint, or within ``acceptance_radius
-    - margin`` of it (no circle if that is <= 0). On the estimate it keeps the robot on a leg
-    until it is sure, to within ``margin``, that the true robot has left it
-    (docs/sensing.md#the-sensing-env); ``margin`` 0 is :class:`CourseBatch`'s rule."""
-
-    def __init__(self, batch_size: int, acceptance_radius: float, margin: float) -> None:
-        super().__init__(batch_size, acceptance_radius)
-        self.margin = margin
-
-    def update(self, position: np.ndarray) -> np.ndarray:
-        newly = np.zeros(self.batch_size, dtype=bool)
-        radius = self.acceptance_radius - self.margin
-        while True:  # at most one switch per waypoint and robot
-            along, _, _, length = self.errors(position)
-            offset = position - self.target()
-            reached = along >= length + self.margin
-            if radius > 0:
-                reached |= offset[:, 0] ** 2 + offset[:, 1] ** 2 <= radius**2
-            reached &= ~self.completed
-            if not reached.any():
-                return newly
-            last = self.segment + 1 == self.n_segments
-            newly |= reached & last
-            self.completed |= reached & last
-            self.segment = np.where(reached & ~last, self.segment + 1, self.segment)
-
-
 def sensor_seed(seed: int | None) -> np.random.SeedSequence | None:
     """The sensors' seed for an episode seed: an independent stream spawned from it, so the
     task's draws (course, start, actuator errors) are those of the env without sensors."""
@@ -75,11 +46,7 @@ class SensedState:
         self.sensors = SensorModel(config, b, control_period)
         self.ekf = BatoidEKF(b, control_period, config, None, sim.body, sim.thrust_map, dt)
         self._dt = dt
-        self.courses = (
-            ConfirmingCourseBatch(b, acceptance_radius, switch_margin)
-            if switch_margin > 0
-            else CourseBatch(b, acceptance_radius)
-        )
+        self.courses = CourseBatch(b, acceptance_radius, switch_margin)
         self.measurements: Measurements | None = None
 
     def use_filter(

@@ -78,13 +78,23 @@ class CourseBatch:
     course's segment geometry (start, unit tangent, length, heading, course distance at its start,
     turn at its end) is computed once in :meth:`set_course` and stored padded to the longest course,
     so the per-step queries are a few vectorized lookups.
+
+    ``switch_margin`` [m] (default 0) makes the switch wait: the normal line is passed only
+    ``switch_margin`` beyond it, and the circle shrinks to ``acceptance_radius - switch_margin``
+    (none if that is negative). A tracker on an estimated position uses it so that the true
+    robot has switched too (docs/sensing.md#the-sensing-env).
     """
 
-    def __init__(self, batch_size: int, acceptance_radius: float) -> None:
+    def __init__(
+        self, batch_size: int, acceptance_radius: float, switch_margin: float = 0.0
+    ) -> None:
         if acceptance_radius <= 0:
             raise ValueError(f"acceptance_radius must be > 0 (got {acceptance_radius})")
+        if switch_margin < 0:
+            raise ValueError(f"switch_margin must be >= 0 (got {switch_margin})")
         self.batch_size = batch_size
         self.acceptance_radius = acceptance_radius
+        self.switch_margin = switch_margin
         self._rows = np.arange(batch_size)
         self.n_segments = np.ones(batch_size, dtype=np.int64)
         self.segment = np.zeros(batch_size, dtype=np.int64)
@@ -159,11 +169,12 @@ class CourseBatch:
     def update(self, position: np.ndarray) -> np.ndarray:
         """Apply the switching rule; returns the robots that just completed their course."""
         newly = np.zeros(self.batch_size, dtype=bool)
+        radius = self.acceptance_radius - self.switch_margin
         while True:  # at most one switch per waypoint and robot
             along, _, _, length = self.errors(position)
             offset = position - self.target()
-            inside = offset[:, 0] ** 2 + offset[:, 1] ** 2 <= self.acceptance_radius**2
-            reached = ((along >= length) | inside) & ~self.completed
+            inside = (offset[:, 0] ** 2 + offset[:, 1] ** 2 <= radius**2) & (radius >= 0)
+            reached = ((along >= length + self.switch_margin) | inside) & ~self.completed
             if not reached.any():
                 return newly
             last = self.segment + 1 == self.n_segments
