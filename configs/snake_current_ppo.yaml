@@ -7,21 +7,27 @@
 #       --baseline ilos --episodes 20
 # Targets (configs/targets/snake_current.yaml): converges in every episode, median convergence
 # <= 0.5x paper-gain ILOS and below tuned ILOS, steady mean |p_y| <= 0.02 m.
-# STATUS: NOT at the targets over seeds. Five seeds (train.py --set experiment.seed=K; 541-1158 s
-# each on 2 cores shared with 3-5 other jobs), each on the same 200 held-out episodes
-# (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline; python -m
-# evaluation.seeds --targets configs/targets/snake_current.yaml --reference <tuned ILOS's
-# evaluation>; docs/learning.md#the-current-track-what-integral-action-took):
-#   converged per seed 0.995, 0.32, 0.29, 0.93, 0.675 (mean 0.64 [0.23, 1.05]): missed
-#   median convergence / paper ILOS's 64.6 s: 0.73, never, never, 0.83, 1.73: missed
-#   steady mean |p_y| 0.014, 2.18, 2.58, 0.31, 0.20 m: not resolved
-# Seed 0 (pretrained/snake_current_ppo) converges in 199 of 200 episodes, median 47.0 s, and holds
-# 0.014 m (paper ILOS 64.6 s and 0.019 m; tuned ILOS 22.1 s and 0.016 m). The other seeds fail
-# mostly on one side: seeds 1 and 2 converge in none of the 100 episodes with the current flowing
-# to the path's left (+y), seed 4 in 42 of them; ILOS is symmetric within 5 % (docs/learning.md).
-# 4M steps lift seeds 1 and 2 only to 93 and 100 of 200 (still one-sided). The last shipped run,
-# without the integral, converged in 58 % with 0.49 m. Next: a
-# mirror-symmetric (odd) policy, a(s) = (f(s) - f(Ms)) / 2.
+# STATUS: NOT at the targets over seeds, closer than before. A mirror-symmetric policy
+# (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a one-off cost for leaving the corridor
+# (corridor_penalty 1000: without it an exit ends 32 per second of running costs) and 4M steps
+# (docs/learning.md#mirror-symmetric-policies-and-the-corridor-exit). Five seeds, each trained
+# 2M steps and resumed to 4M (train.py --resume RUN --set train.total_timesteps=4000000;
+# 744-1,204 s in all per seed on 2 cores loaded by 3-5 jobs), each on the same 200 held-out
+# episodes (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline;
+# python -m evaluation.seeds --targets configs/targets/snake_current.yaml --reference <evaluate.py
+# --controller ilos --gains baselines/tuned/current/ilos-tuned.json --suite randomized-current
+# --episodes 20>):
+#   converged per seed 0.765, 1.0, 0.91, 1.0, 0.92 (mean 0.92 [0.80, 1.04]): missed
+#   median convergence / paper ILOS's 64.6 s: 0.53, 0.64, 0.57, 0.67, 0.84 (0.65 [0.50, 0.80]):
+#     missed (<= 0.5); / tuned ILOS's 22.1 s: 1.91 [1.48, 2.34]: missed
+#   steady mean |p_y| 0.93, 0.0064, 0.38, 0.014, 0.31 m: not resolved (median over the seeds'
+#     episodes 0.0087 m; the means carry the episodes that left the corridor)
+# Seeds 1 and 3 converge in all 200 episodes (median 41.4 and 43.2 s, 0.0064 and 0.014 m). The
+# misses are episodes that leave the corridor: started far off, heading away with the current
+# pushing outward, the policy turns past the path's direction with phi_0 saturated and circles
+# while the current carries it out (seed 0: 39 of 200). Before (no mirror, 2M steps): 0.64 of
+# the episodes converged, one-sided failures. pretrained/snake_current_ppo is seed 0, the
+# weakest seed.
 experiment:
   name: snake_current_ppo
   seed: 0
@@ -49,6 +55,7 @@ env:
     out_of_band_weight: 2.0         # 2 per second outside the 0.1 m band: prices convergence time
     on_path_weight: 2.0             # up to 2 per second within ~5 cm of the path
     energy_weight: 0.05             # per J: the approach's turning costs energy
+    corridor_penalty: 1000.0        # > staying 3 m off, 32/s x 0.1 s / (1 - gamma) = 640
   n_envs: 64                        # one batched simulator: 64 robots cost ~4x less per step than 16
   vectorization: native
   normalize:
@@ -57,6 +64,7 @@ env:
 algo:
   name: ppo
   net_arch: [64, 64]
+  mirror_symmetric: true            # the task's reflection about the path built in
   ppo:
     n_steps: 128                    # 64 x 128 = 8192 samples per update
     batch_size: 2048
@@ -65,7 +73,7 @@ algo:
     gamma: 0.995                    # 0.1 s steps: horizon ~20 s, for the integral's slow effect
     log_std_init: -1.0              # exploration std 0.37 (11 deg of phi_0): noise costs torque
 train:
-  total_timesteps: 2000000
+  total_timesteps: 4000000         # 2M: 0.81 of the episodes converge over five seeds
   checkpoint_interval: 500000
   eval_interval: 10000000           # no periodic evaluation (the end-of-run one still runs):
   eval_scenarios: [lateral-parallel-1.8]  # evaluate.py --suite randomized-current is the measure

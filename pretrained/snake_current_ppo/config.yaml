@@ -14,18 +14,19 @@ env:
     - path_velocity
     - previous_action
     - cross_track_integral
-    max_episode_seconds: 120
+    cross_track_integral_band: 0.3
+    max_episode_seconds: 120.0
     start_offset_range:
     - 0.5
     - 3.0
     start_heading_max_deg: 100.0
     random_current_max: 0.08
+    random_current_min: 0.03
     cross_track_weight: 10.0
     out_of_band_weight: 2.0
     on_path_weight: 2.0
     energy_weight: 0.05
-    random_current_min: 0.03
-    cross_track_integral_band: 0.3
+    corridor_penalty: 1000.0
   n_envs: 64
   vectorization: native
   normalize:
@@ -64,8 +65,9 @@ algo:
     train_freq: 1
     gradient_steps: 1
     ent_coef: auto
+  mirror_symmetric: true
 train:
-  total_timesteps: 2000000
+  total_timesteps: 4000000
   checkpoint_interval: 500000
   eval_interval: 10000000
   eval_scenarios:
@@ -74,3 +76,4 @@ train:
   device: cpu
   torch_threads: 1
   log_interval: 1
+  simulator_threads: null
