@@ -51,8 +51,9 @@ def test_signal_stops_training_cleanly_with_a_checkpoint(signum, tmp_path):
 
 def test_second_signal_stops_at_once(tmp_path):
     """Two signals before the clean stop is done: the second ends the process at once with its
-    own exit code. Made deterministic by delivering both while the trainer is SIGSTOPped:
-    Python runs the handlers in signal-number order, SIGINT (2) first, then SIGTERM (15)."""
+    own exit code. Both are delivered while the trainer is SIGSTOPped; Python usually runs the
+    handlers in signal-number order (SIGINT first), but on a loaded machine another thread may
+    take one of them first, so the order is read from the trainer's messages."""
     run_dir = tmp_path / "run"
     with trainer(["--config", SMOKE, "--run-dir", str(run_dir), *ENDLESS], tmp_path) as proc:
         wait_for(_has_checkpoint(run_dir), proc, timeout=120)
@@ -63,11 +64,16 @@ def test_second_signal_stops_at_once(tmp_path):
         proc.send_signal(signal.SIGCONT)
         _, err = proc.communicate(timeout=30)
         elapsed = time.monotonic() - sent
-    assert proc.returncode == 128 + signal.SIGTERM, err
-    assert (
-        "SIGINT: stopping at the next step" in err
-        and "SIGTERM: a second stop signal, stopping at once" in err
+    first, second = (
+        (signal.SIGINT, signal.SIGTERM)
+        if "SIGINT: stopping at the next step" in err
+        else (signal.SIGTERM, signal.SIGINT)
     )
+    assert proc.returncode == 128 + second, err
+    assert (
+        f"{first.name}: stopping at the next step" in err
+        and f"{second.name}: a second stop signal, stopping at once" in err
+    ), err
     assert elapsed < 5, f"took {elapsed:.1f} s to stop"
     assert not (run_dir / "summary.json").exists()  # no clean stop: ended at once
 
