@@ -30,6 +30,10 @@
 # the misses: docs/sensing.md#learning-under-sensing. Round 2 (overshoot_weight 4, whole-course
 # training episodes, progress_weight 20; seeds 0-2) finished more named courses (0.94) but
 # overshot as much and saved less energy, so this config stays as it is (docs/sensing.md#what-was-tried).
+# Round 3 (cross_track_integral, fin_error_estimate, estimate_switch_margin 0.2, overshoot_weight
+# 4, whole-course episodes; seeds 0-4): completed 0.76 [0.37, 1.15] of the named courses, seeds
+# from 0.23 to 1.00 (seed 1: every run, 0.35x LQR's overshoot), so not kept either
+# (docs/sensing.md#round-3-memory-against-the-actuator-errors-a-price-on-time-not-kept).
 experiment:
   name: batoid_sensing_ppo
   seed: 0
