@@ -7,27 +7,23 @@
 #       --baseline ilos --episodes 20
 # Targets (configs/targets/snake_current.yaml): converges in every episode, median convergence
 # <= 0.5x paper-gain ILOS and below tuned ILOS, steady mean |p_y| <= 0.02 m.
-# STATUS: NOT at the targets over seeds, closer than before. A mirror-symmetric policy
-# (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a one-off cost for leaving the corridor
-# (corridor_penalty 1000: without it an exit ends 32 per second of running costs) and 4M steps
-# (docs/learning.md#mirror-symmetric-policies-and-the-corridor-exit). Five seeds, each trained
-# 2M steps and resumed to 4M (train.py --resume RUN --set train.total_timesteps=4000000;
-# 744-1,204 s in all per seed on 2 cores loaded by 3-5 jobs), each on the same 200 held-out
-# episodes (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline;
-# python -m evaluation.seeds --targets configs/targets/snake_current.yaml --reference <evaluate.py
+# STATUS: over the seeds run so far (0 and 2, the two weakest of the previous config) every
+# target but "faster than tuned ILOS" is met; not yet shown over five seeds. The config: a
+# mirror-symmetric policy (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a one-off cost
+# for leaving the corridor (corridor_penalty 1000: without it an exit ends 32 per second of
+# running costs), 4M steps, and training starts from any heading (start_heading_max_deg 180;
+# the suite's starts stay within +-100 deg) (docs/learning.md#training-from-every-heading).
+# Each seed (train.py --config configs/snake_current_ppo.yaml --set experiment.seed=K; 717-736 s
+# with two runs on 2 cores: above the 10-min target) on the same 200 held-out episodes
+# (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline; python -m
+# evaluation.seeds --targets configs/targets/snake_current.yaml --reference <evaluate.py
 # --controller ilos --gains baselines/tuned/current/ilos-tuned.json --suite randomized-current
 # --episodes 20>):
-#   converged per seed 0.765, 1.0, 0.91, 1.0, 0.92 (mean 0.92 [0.80, 1.04]): missed
-#   median convergence / paper ILOS's 64.6 s: 0.53, 0.64, 0.57, 0.67, 0.84 (0.65 [0.50, 0.80]):
-#     missed (<= 0.5); / tuned ILOS's 22.1 s: 1.91 [1.48, 2.34]: missed
-#   steady mean |p_y| 0.93, 0.0064, 0.38, 0.014, 0.31 m: not resolved (median over the seeds'
-#     episodes 0.0087 m; the means carry the episodes that left the corridor)
-# Seeds 1 and 3 converge in all 200 episodes (median 41.4 and 43.2 s, 0.0064 and 0.014 m). The
-# misses are episodes that leave the corridor: started far off, heading away with the current
-# pushing outward, the policy turns past the path's direction with phi_0 saturated and circles
-# while the current carries it out (seed 0: 39 of 200). Before (no mirror, 2M steps): 0.64 of
-# the episodes converged, one-sided failures. pretrained/snake_current_ppo is seed 0, the
-# weakest seed.
+#   seed 0 (pretrained/snake_current_ppo): 200/200 converged, median 29.2 s (0.45x paper
+#     ILOS's 64.6 s; 1.33x tuned ILOS's 22.1 s), steady 0.0061 m, 95 J/m (ILOS 74, tuned 80)
+#   seed 2: 200/200, 27.1 s (0.42x), 0.0087 m, 100 J/m
+# With +-100 deg training starts (the previous config) five seeds converged in 0.92 [0.80, 1.04]
+# of the episodes (seed 0: 0.765, seed 2: 0.91): episodes left the corridor circling.
 experiment:
   name: snake_current_ppo
   seed: 0
@@ -48,7 +44,8 @@ env:
     cross_track_integral_band: 0.3  # m: integral LOS's soft anti-windup (a 0.5 m band winds up)
     max_episode_seconds: 120.0      # the integral acts over tens of seconds: the steady state
     start_offset_range: [0.5, 3.0]  # m, random side: the evaluation's randomized distribution
-    start_heading_max_deg: 100.0
+    start_heading_max_deg: 180.0    # trained from any heading (the suite: +-100 deg); at 100 the
+                                    # policies circled out of the corridor once turned past the path
     random_current_max: 0.08        # m/s, uniform direction per episode and magnitude in
     random_current_min: 0.03        # [0.03, 0.08] m/s: the evaluation's strong currents
     cross_track_weight: 10.0        # 10 x |p_y| per second: holding the path outweighs progress

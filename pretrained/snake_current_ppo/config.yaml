@@ -19,7 +19,7 @@ env:
     start_offset_range:
     - 0.5
     - 3.0
-    start_heading_max_deg: 100.0
+    start_heading_max_deg: 180.0
     random_current_max: 0.08
     random_current_min: 0.03
     cross_track_weight: 10.0
