@@ -7,23 +7,24 @@
 #       --baseline ilos --episodes 20
 # Targets (configs/targets/snake_current.yaml): converges in every episode, median convergence
 # <= 0.5x paper-gain ILOS and below tuned ILOS, steady mean |p_y| <= 0.02 m.
-# STATUS: over the seeds run so far (0 and 2, the two weakest of the previous config) every
-# target but "faster than tuned ILOS" is met; not yet shown over five seeds. The config: a
-# mirror-symmetric policy (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a one-off cost
-# for leaving the corridor (corridor_penalty 1000: without it an exit ends 32 per second of
-# running costs), 4M steps, and training starts from any heading (start_heading_max_deg 180;
-# the suite's starts stay within +-100 deg) (docs/learning.md#training-from-every-heading).
-# Each seed (train.py --config configs/snake_current_ppo.yaml --set experiment.seed=K; 717-736 s
-# with two runs on 2 cores: above the 10-min target) on the same 200 held-out episodes
-# (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline; python -m
-# evaluation.seeds --targets configs/targets/snake_current.yaml --reference <evaluate.py
-# --controller ilos --gains baselines/tuned/current/ilos-tuned.json --suite randomized-current
-# --episodes 20>):
-#   seed 0 (pretrained/snake_current_ppo): 200/200 converged, median 29.2 s (0.45x paper
-#     ILOS's 64.6 s; 1.33x tuned ILOS's 22.1 s), steady 0.0061 m, 95 J/m (ILOS 74, tuned 80)
-#   seed 2: 200/200, 27.1 s (0.42x), 0.0087 m, 100 J/m
-# With +-100 deg training starts (the previous config) five seeds converged in 0.92 [0.80, 1.04]
-# of the episodes (seed 0: 0.765, seed 2: 0.91): episodes left the corridor circling.
+# STATUS: NOT shown over five seeds; over four (0-3) two targets are not resolved, two missed.
+# The config: a mirror-symmetric policy (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a
+# one-off cost for leaving the corridor (corridor_penalty 1000: without it an exit ends 32 per
+# second of running costs), 4M steps, and training starts from any heading
+# (start_heading_max_deg 180; the suite's starts stay within +-100 deg)
+# (docs/learning.md#training-from-every-heading). Each seed (train.py --config
+# configs/snake_current_ppo.yaml --set experiment.seed=K; 717-806 s with two or three runs on
+# 2 cores: above the 10-min target) on the same 200 held-out episodes (evaluate.py --run RUN
+# --suite randomized-current --episodes 20 --no-baseline; python -m evaluation.seeds --targets
+# configs/targets/snake_current.yaml --reference <evaluate.py --controller ilos --gains
+# baselines/tuned/current/ilos-tuned.json --suite randomized-current --episodes 20>):
+#   converged per seed 1.0, 0.985, 1.0, 1.0 (0.996 [0.984, 1.008]): missed (3 of 800)
+#   median convergence / paper ILOS's 64.6 s: 0.45, 0.54, 0.42, 0.48 (0.48 [0.39, 0.56]):
+#     not resolved; / tuned ILOS's 22.1 s: 1.39 [1.15, 1.64]: missed
+#   steady mean |p_y| 0.0061, 0.022, 0.0087, 0.0058 m (0.011 [-0.002, 0.023]): not resolved
+#   energy 95-125 J/m (ILOS 74, tuned ILOS 80); no episode leaves the corridor
+# Seed 4 was not run (session time). pretrained/snake_current_ppo is seed 0. With +-100 deg
+# training starts five seeds converged in 0.92 [0.80, 1.04]: episodes left the corridor circling.
 experiment:
   name: snake_current_ppo
   seed: 0
