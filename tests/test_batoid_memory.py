@@ -11,8 +11,8 @@ import pytest
 
 from baselines.lqr import LQRPolicy
 from envs.batoid.env import BatoidWaypointEnv
-from envs.batoid.task import CROSS_INTEGRAL_LIMIT
 from envs.common.path import CourseBatch
+from envs.common.task import CROSS_INTEGRAL_LIMIT
 
 
 def _rollout(env, steps: int, policy=None, seed: int = 4):

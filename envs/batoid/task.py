@@ -28,7 +28,12 @@ from envs.batoid.thrust import GaitBounds
 from envs.common.metrics import corner_excursion, corner_overshoot, corner_overshoot_stats
 from envs.common.observation import ObservationField, ObservationLayout
 from envs.common.path import CourseBatch
-from envs.common.task import OBSERVATION_BOUND, PathTask
+from envs.common.task import (
+    CROSS_INTEGRAL_SCALE,
+    OBSERVATION_BOUND,
+    PathTask,
+    integrate_cross_track,
+)
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
 
 # Observation scales: each raw quantity is divided by its scale (order-one inputs).
@@ -36,12 +41,11 @@ CROSS_TRACK_SCALE = 1.0  # [m]
 VELOCITY_SCALE = 0.2  # [m/s]
 YAW_RATE_SCALE = 0.2  # [rad/s]
 DISTANCE_SCALE = 10.0  # [m]
-CROSS_INTEGRAL_SCALE = 3.0  # [m s] (as the snake's cross_track_integral)
-CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
 FIN_ERROR_SCALE = 0.1  # [-] relative gait error (the errors' sigma: 0.05 and 0.10)
 # The fin error estimate's prior weight (a command of this size, squared, read as error-free):
 # the estimate starts at 0 and moves to the encoders' least-squares value as commands add up.
 FIN_ERROR_PRIOR = (math.radians(2.0) ** 2, 0.1**2)  # amplitude [rad^2], frequency [Hz^2]
+_FIN_ERROR_PRIORS = np.tile(FIN_ERROR_PRIOR, N_FINS)  # per column [A_L, f_L, A_R, f_R]
 
 ACTION_MODES = ("gait", "force")
 FLAPPER_FORMS = ("thesis", "physical")
@@ -522,10 +526,8 @@ class BatoidWaypointTask(PathTask):
         new_leg = courses.segment != self._integral_leg
         self._integral_leg[:] = courses.segment
         self.cross_integral[new_leg] = 0.0
-        band2 = self.config.cross_track_integral_band**2
-        self.cross_integral += (self.control_period * band2) * cross / (band2 + cross * cross)
-        np.clip(
-            self.cross_integral, -CROSS_INTEGRAL_LIMIT, CROSS_INTEGRAL_LIMIT, self.cross_integral
+        integrate_cross_track(
+            self.cross_integral, cross, self.config.cross_track_integral_band, self.control_period
         )
 
     def _estimate_fin_errors(self) -> None:
@@ -551,8 +553,7 @@ class BatoidWaypointTask(PathTask):
             obs[:, column] = self.cross_integral / CROSS_INTEGRAL_SCALE
             column += 1
         if self.config.fin_error_estimate:
-            prior = np.tile(FIN_ERROR_PRIOR, N_FINS)
-            errors = self._error_num / (self._error_den + prior)
+            errors = self._error_num / (self._error_den + _FIN_ERROR_PRIORS)
             obs[:, column : column + 2 * N_FINS] = errors / FIN_ERROR_SCALE
             column += 2 * N_FINS
         np.clip(

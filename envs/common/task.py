@@ -34,6 +34,22 @@ from envs.common.observation import ObservationLayout
 
 OBSERVATION_BOUND = 10.0  # observations are clipped to +-this
 
+# The cross-track integral observation (snake and batoid): scale and anti-windup bound.
+CROSS_INTEGRAL_SCALE = 3.0  # [m s]
+CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
+
+
+def integrate_cross_track(
+    integral: np.ndarray, cross: np.ndarray, band: float, period: float
+) -> None:
+    """One step of the cross-track integral, in place: I += T e b^2 / (b^2 + e^2), within
+    +-CROSS_INTEGRAL_LIMIT (integral LOS's soft anti-windup: ~the integral of e near the path,
+    at most b / 2 per second far from it; docs/envs.md#observations)."""
+    band2 = band * band
+    integral += (period * band2) * cross / (band2 + cross * cross)
+    np.clip(integral, -CROSS_INTEGRAL_LIMIT, CROSS_INTEGRAL_LIMIT, integral)
+
+
 # any() of a boolean array as a bare ufunc reduction (no Python-level wrapper: the single-robot
 # step is dominated by such per-call overheads).
 _any = np.logical_or.reduce

@@ -18,7 +18,12 @@ from numba import njit
 
 from envs.common.observation import ObservationField, ObservationLayout
 from envs.common.path import Segment
-from envs.common.task import OBSERVATION_BOUND, PathTask
+from envs.common.task import (
+    CROSS_INTEGRAL_SCALE,
+    OBSERVATION_BOUND,
+    PathTask,
+    integrate_cross_track,
+)
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
 from envs.snake.gait import REFERENCE_GAITS, Gait, amplitude_profile
 from envs.snake.params import PRESET_FOR_GAIT, PRESETS, SnakeParams
@@ -35,9 +40,6 @@ from envs.snake.simulator import DEFAULT_INTEGRATOR, DEFAULT_STEP, SnakePhysics,
 CROSS_TRACK_SCALE = 1.0  # [m]
 JOINT_RATE_SCALE = 2.0  # [rad/s]
 VELOCITY_SCALE = 0.2  # [m/s]
-CROSS_INTEGRAL_SCALE = 3.0  # [m s]
-# The cross-track integral stays within +-this (anti-windup): the observation's bound.
-CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
 CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
 
 ACTION_MODES = ("gait", "joint")
@@ -654,13 +656,11 @@ class SnakePathTask(PathTask):
         course to end."""
         if self.integrates_cross_track:
             cross = (self.sim.position - self._path[:2]) @ self._normal
-            band2 = self.config.cross_track_integral_band**2
-            self.cross_integral += (self.control_period * band2) * cross / (band2 + cross * cross)
-            np.clip(
+            integrate_cross_track(
                 self.cross_integral,
-                -CROSS_INTEGRAL_LIMIT,
-                CROSS_INTEGRAL_LIMIT,
-                self.cross_integral,
+                cross,
+                self.config.cross_track_integral_band,
+                self.control_period,
             )
         if self.speed_commanded:
             along = (self.sim.position - self._path[:2]) @ self._tangent
