@@ -7,24 +7,25 @@
 #       --baseline ilos --episodes 20
 # Targets (configs/targets/snake_current.yaml): converges in every episode, median convergence
 # <= 0.5x paper-gain ILOS and below tuned ILOS, steady mean |p_y| <= 0.02 m.
-# STATUS: NOT shown over five seeds; over four (0-3) two targets are not resolved, two missed.
+# STATUS: shown over five seeds; one target met (steady), one not resolved, two missed.
 # The config: a mirror-symmetric policy (algo.mirror_symmetric, docs/envs.md#mirror-symmetry), a
 # one-off cost for leaving the corridor (corridor_penalty 1000: without it an exit ends 32 per
 # second of running costs), 4M steps, and training starts from any heading
 # (start_heading_max_deg 180; the suite's starts stay within +-100 deg)
 # (docs/learning.md#training-from-every-heading). Each seed (train.py --config
-# configs/snake_current_ppo.yaml --set experiment.seed=K; 717-806 s with two or three runs on
-# 2 cores: above the 10-min target) on the same 200 held-out episodes (evaluate.py --run RUN
-# --suite randomized-current --episodes 20 --no-baseline; python -m evaluation.seeds --targets
-# configs/targets/snake_current.yaml --reference <evaluate.py --controller ilos --gains
-# baselines/tuned/current/ilos-tuned.json --suite randomized-current --episodes 20>):
-#   converged per seed 1.0, 0.985, 1.0, 1.0 (0.996 [0.984, 1.008]): missed (3 of 800)
-#   median convergence / paper ILOS's 64.6 s: 0.45, 0.54, 0.42, 0.48 (0.48 [0.39, 0.56]):
-#     not resolved; / tuned ILOS's 22.1 s: 1.39 [1.15, 1.64]: missed
-#   steady mean |p_y| 0.0061, 0.022, 0.0087, 0.0058 m (0.011 [-0.002, 0.023]): not resolved
-#   energy 95-125 J/m (ILOS 74, tuned ILOS 80); no episode leaves the corridor
-# Seed 4 was not run (session time). pretrained/snake_current_ppo is seed 0. With +-100 deg
-# training starts five seeds converged in 0.92 [0.80, 1.04]: episodes left the corridor circling.
+# configs/snake_current_ppo.yaml --set experiment.seed=K; 615 s alone on 2 cores, 2.5 % over
+# the 10-min target; 12-13 min with two runs sharing them) on the same 200 held-out episodes
+# (evaluate.py --run RUN --suite randomized-current --episodes 20 --no-baseline; python -m
+# evaluation.seeds --targets configs/targets/snake_current.yaml --reference <evaluate.py
+# --controller ilos --gains baselines/tuned/current/ilos-tuned.json --suite randomized-current
+# --episodes 20>), seeds 0-4:
+#   converged 1.0, 0.985, 1.0, 1.0, 1.0 (0.997 [0.989, 1.005]): missed (3 of 1,000)
+#   median convergence / paper ILOS's 64.6 s: 0.45, 0.54, 0.42, 0.48, 0.51 (0.48 [0.42, 0.54]):
+#     not resolved; / tuned ILOS's 22.1 s: 1.41 [1.24, 1.59]: missed
+#   steady mean |p_y| 0.0061, 0.022, 0.0087, 0.0058, 0.0083 m (0.0102 [0.0018, 0.0186]): met
+#   energy 82-125 J/m (ILOS 74, tuned ILOS 80); no episode leaves the corridor
+# pretrained/snake_current_ppo is seed 0. With +-100 deg training starts five seeds converged
+# in 0.92 [0.80, 1.04]: episodes left the corridor circling.
 experiment:
   name: snake_current_ppo
   seed: 0
