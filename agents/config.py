@@ -15,12 +15,14 @@ import re
 from pathlib import Path
 from typing import Any, Literal
 
+import gymnasium as gym
 import pydantic
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from agents.registry import ENV_SPECS
 from agents.residual import Residual
+from baselines.gains import make_policy, read_gains
 
 
 class ConfigError(Exception):
@@ -78,6 +80,11 @@ class EnvConfig(_Strict):
     residual_scale: float = Field(
         0.5, gt=0, le=2, description="the agent's correction is residual_scale * its output"
     )
+    residual_gains: str | None = Field(
+        None,
+        description="a gains file of the residual's controller (evaluate.py --gains format, "
+        "e.g. baselines/tuned/current/ilos-tuned.json); None: the paper's gains",
+    )
 
     @field_validator("id")
     @classmethod
@@ -130,12 +137,30 @@ class EnvConfig(_Strict):
                 f"choose one of {sorted(baselines)}"
             )
         base = baselines[self.residual]
-        if base.stateful:
+        if self.residual_gains is None:
+            return Residual(base.name, base.make_policy, self.residual_scale, base.stateful)
+        try:
+            controller, gains = read_gains(Path(self.residual_gains))
+        except ValueError as exc:
+            raise ValueError(f"residual_gains: {exc}") from None
+        if controller != self.residual:
             raise ValueError(
-                f"residual: {self.residual!r} keeps state between steps and cannot be the base "
-                "of a batch of residual policies; choose a stateless controller"
+                f"residual_gains: {self.residual_gains} holds gains of {controller}, "
+                f"not of the residual's {self.residual}"
             )
-        return Residual(base.name, base.make_policy, self.residual_scale)
+        probe = gym.make(self.id, **self.kwargs)
+        try:  # unknown gains, values the controller refuses on this env
+            make_policy(controller, probe, gains)
+        except ValueError as exc:
+            raise ValueError(f"residual_gains: {self.residual_gains}: {exc}") from None
+        finally:
+            probe.close()
+        return Residual(
+            f"{base.name} with the gains of {self.residual_gains}",
+            lambda env: make_policy(controller, env, gains),
+            self.residual_scale,
+            base.stateful,
+        )
 
 
 def _leading_field(message: str, names: set[str]) -> tuple[str, str]:

@@ -4,8 +4,9 @@ With ``env.residual: <controller>`` in a config, the robot receives
 
     action = clip(base(observation) + residual_scale * agent(observation), -1, 1)
 
-where ``base`` is the named paper controller of the env's robot (for the snake ``los``: it reads
-the raw observation, as it always does) and ``agent`` the network's output in [-1, 1]. An
+where ``base`` is the named paper controller of the env's robot (for the snake ``los`` or
+``ilos``: it reads the raw observation, as it always does), with the paper's gains or those of a
+gains file (``env.residual_gains``), and ``agent`` the network's output in [-1, 1]. An
 untrained agent outputs about 0 (SB3 initializes the action layer with gain 0.01), so learning
 starts from the paper controller and improves on it (residual policy learning: Silver et al.
 2018, arXiv:1812.06298; Johannink et al., ICRA 2019). The authority is unchanged: one action in
@@ -32,11 +33,15 @@ def residual_action(base: np.ndarray, correction: np.ndarray, scale: float) -> n
 
 @dataclass(frozen=True)
 class Residual:
-    """A base controller (its name and factory) and the scale of the agent's correction."""
+    """A base controller (its name and factory) and the scale of the agent's correction.
+
+    ``stateful``: the base carries state from step to step (integral LOS's integral); a batch of
+    robots then resets it per robot as their episodes end (its policy's ``reset_rows``)."""
 
     controller: str
     make_base: PolicyFactory
     scale: float
+    stateful: bool = False
 
     def policy(self, agent: Policy, env) -> Policy:
         """The evaluated policy: ``agent``'s corrections on this base controller, on ``env``."""
@@ -49,7 +54,7 @@ class Residual:
         probe = gym.make(env_id, **env_kwargs)
         base = self.make_base(probe)
         probe.close()
-        return ResidualVecEnv(venv, base, self.scale)
+        return ResidualVecEnv(venv, base, self.scale, self.stateful)
 
 
 class ResidualPolicy:
@@ -69,13 +74,13 @@ class ResidualPolicy:
 class ResidualVecEnv(VecEnvWrapper):
     """A VecEnv whose actions are corrections to ``base``'s actions on the latest observations.
 
-    The base must keep no state across episodes of different robots (LOS keeps none; a stateful
-    base such as integral LOS would need a per-robot reset and is refused by the config).
+    A ``stateful`` base (integral LOS) forgets the state of each robot whose episode ended
+    (``reset_rows``), as the vector env starts that robot's next episode.
     """
 
-    def __init__(self, venv: VecEnv, base: Policy, scale: float) -> None:
+    def __init__(self, venv: VecEnv, base: Policy, scale: float, stateful: bool = False) -> None:
         super().__init__(venv)
-        self.base, self.scale = base, scale
+        self.base, self.scale, self.stateful = base, scale, stateful
         self._observation: np.ndarray | None = None
 
     def reset(self):
@@ -89,5 +94,7 @@ class ResidualVecEnv(VecEnvWrapper):
 
     def step_wait(self):
         observation, rewards, dones, infos = self.venv.step_wait()
+        if self.stateful and dones.any():
+            self.base.reset_rows(dones)
         self._observation = observation  # after a done: the next episode's first observation
         return observation, rewards, dones, infos

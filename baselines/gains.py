@@ -22,7 +22,9 @@ Gains (the table with units is in ``docs/sweeps.md``):
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from pathlib import Path
 from typing import Any
 
 from baselines.los import LOSPolicy
@@ -67,6 +69,36 @@ def _lqr(env, gains: dict[str, float]) -> LQRPolicy:
     if "max_heading_command_deg" in gains:
         changes["max_heading_command"] = math.radians(gains["max_heading_command_deg"])
     return LQRPolicy(env, dataclasses.replace(default, **changes))
+
+
+def read_gains(path: Path) -> tuple[str, dict[str, float]]:
+    """The controller and gains of a gains file; ValueError starting with ``path`` if the file
+    is not one.
+
+    The file (``sweep.py --kind gains`` writes it as ``gains.json``, ``docs/controllers.md``)
+    is a JSON object with ``controller`` (a paper controller's name) and ``gains`` (gain name
+    -> number, :data:`GAINS`; gains left out keep their defaults); other keys (``study``,
+    ``objective``, ``budget``, ...) say how they were found and are not read here.
+    """
+    try:
+        document = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not a JSON file ({exc})") from None
+    if not isinstance(document, dict) or not {"controller", "gains"} <= set(document):
+        raise ValueError(f"{path}: expected an object with controller and gains")
+    name, gains = document["controller"], document["gains"]
+    if not isinstance(name, str) or name not in GAINS:
+        raise ValueError(
+            f"{path}: controller {name!r} has no tunable gains; choose one of {sorted(GAINS)}"
+        )
+    if not isinstance(gains, dict) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        for v in gains.values()
+    ):
+        raise ValueError(f"{path}: gains must map gain names to finite numbers")
+    return name, gains
 
 
 def make_policy(controller: str, env, gains: dict[str, float]) -> LOSPolicy | LQRPolicy:

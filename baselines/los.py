@@ -85,6 +85,12 @@ class LOSPolicy:
     def reset(self) -> None:
         self.y_int = np.zeros(1)
 
+    def reset_rows(self, done: np.ndarray) -> None:
+        """Forget the integral of the batch rows whose episodes ended (``done`` True), as a
+        vector env starts their next episodes while the other robots swim on."""
+        if self.y_int.shape[0] == len(done):
+            self.y_int = np.where(done, 0.0, self.y_int)
+
     def act(self, observation: np.ndarray) -> np.ndarray:
         obs = np.atleast_2d(np.asarray(observation, dtype=float))
         if self.y_int.shape[0] != obs.shape[0]:

@@ -6,8 +6,6 @@ with tuned gains comes from a gains file (:func:`tuned_controller`, ``docs/contr
 
 from __future__ import annotations
 
-import json
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +13,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from agents.policy import Policy
-from baselines.gains import GAINS, make_policy
+from baselines.gains import make_policy, read_gains
 from evaluation import EvaluationError
 from robots import UnknownRobotError, controllers, robot_for_env
 
@@ -67,33 +65,13 @@ def default_baseline(env_id: str) -> str:
 
 
 def tuned_controller(path: Path, env_id: str | None = None) -> Controller:
-    """The paper controller a gains file names, with its gains, named after the file's stem.
-
-    The file (``sweep.py --kind gains`` writes it as ``gains.json``, ``docs/controllers.md``)
-    is a JSON object with ``controller`` (a paper controller's name) and ``gains`` (gain name
-    -> number, :data:`baselines.gains.GAINS`; gains left out keep their defaults); other keys
-    (``study``, ``objective``, ``budget``, ...) say how they were found and are not read here.
-    """
+    """The paper controller a gains file names (:func:`baselines.gains.read_gains`), with its
+    gains, named after the file's stem."""
     try:
-        document = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise EvaluationError(f"--gains {path}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise EvaluationError(f"--gains {path}: not a JSON file ({exc})") from None
-    if not isinstance(document, dict) or not {"controller", "gains"} <= set(document):
-        raise EvaluationError(f"--gains {path}: expected an object with controller and gains")
-    name, gains = document["controller"], document["gains"]
-    if not isinstance(name, str) or name not in GAINS:
-        raise EvaluationError(
-            f"--gains {path}: controller {name!r} has no tunable gains; choose one of "
-            f"{sorted(GAINS)}"
-        )
+        name, gains = read_gains(path)
+    except ValueError as exc:
+        raise EvaluationError(f"--gains {exc}") from None
     paper = paper_controller(name, env_id)
-    if not isinstance(gains, dict) or not all(
-        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-        for v in gains.values()
-    ):
-        raise EvaluationError(f"--gains {path}: gains must map gain names to finite numbers")
     env = gym.make(paper.env_id)
     try:
         make_policy(name, env, gains)  # unknown gains, values the controller refuses

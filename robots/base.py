@@ -45,8 +45,9 @@ class Baseline:
     name: str
     make_policy: PolicyFactory
     description: str
-    # True if the controller carries state from step to step (an integrator): it cannot then
-    # be the base of a batch of residual policies (agents/residual.py).
+    # True if the controller carries state from step to step (an integrator); its policy then
+    # has reset_rows(done), which a batch of residual policies (agents/residual.py) calls as
+    # episodes end.
     stateful: bool = False
 
 

@@ -69,13 +69,58 @@ def test_training_envs_step_the_base_controller_plus_the_agents_correction():
     reference.close()
 
 
+def test_a_residual_base_must_be_a_controller_of_the_robot():
+    with pytest.raises(ValueError, match="not a controller of SnakePathFollowing-v0"):
+        _config(residual="lqr")
+
+
 @pytest.mark.parametrize(
-    ("residual", "match"),
-    [("lqr", "not a controller of SnakePathFollowing-v0"), ("ilos", "keeps state")],
+    ("gains", "match"),
+    [
+        ("missing.json", "residual_gains: missing.json: no such file"),
+        ("baselines/tuned/steering/los-tuned.json", "holds gains of los, not of the residual"),
+    ],
 )
-def test_a_residual_base_must_be_a_stateless_controller_of_the_robot(residual, match):
+def test_residual_gains_must_be_a_gains_file_of_the_residuals_controller(gains, match):
     with pytest.raises(ValueError, match=match):
-        _config(residual=residual)
+        _config(residual="ilos", residual_gains=gains)
+
+
+def test_integral_los_forgets_the_integral_of_the_rows_whose_episodes_ended():
+    env = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9")
+    obs, _ = env.reset(seed=0)
+    batch = np.stack([obs, obs])
+    ilos = LOSPolicy(env, integral=True)
+    for _ in range(5):
+        ilos.act(batch)
+    winding = LOSPolicy(env, integral=True)
+    for _ in range(5):
+        winding.act(obs)
+    ilos.reset_rows(np.array([True, False]))
+    np.testing.assert_allclose(
+        ilos.act(batch), [LOSPolicy(env, integral=True).act(obs), winding.act(obs)]
+    )
+    env.close()
+
+
+def test_a_batch_on_integral_los_resets_each_robots_integral_as_its_episode_ends():
+    """Episodes of 1 s (10 steps): the base's integrals wind up, then restart at 0 at the end."""
+    config = _config(
+        residual="ilos",
+        residual_gains="baselines/tuned/current/ilos-tuned.json",
+        kwargs={**load_config(SMOKE).env.kwargs, "max_episode_seconds": 1.0},
+    )
+    venv = make_vec_env(config, seed=3)
+    base = venv.venv.base
+    venv.reset()
+    zero = np.zeros((venv.num_envs, 1), dtype=np.float32)
+    for _ in range(9):
+        _, _, dones, _ = venv.step(zero)
+    assert not dones.any() and np.all(base.y_int != 0)
+    _, _, dones, _ = venv.step(zero)
+    assert dones.all() and np.all(base.y_int == 0)
+    assert base.look_ahead_distance == pytest.approx(0.162, abs=1e-3)  # the file's gains
+    venv.close()
 
 
 def test_a_residual_run_is_evaluated_with_its_base_controller(tmp_path):
