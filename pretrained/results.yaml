@@ -24,3 +24,7 @@ runs:
     suite: courses-sensing          # line, square, zigzag with sensors and actuator errors on
     baselines: [lqr]
     targets: ../configs/targets/batoid_sensing.yaml
+  batoid_sensing_residual_ppo:      # the same task: the policy's action is a correction to LQR's
+    suite: courses-sensing
+    baselines: [lqr]
+    targets: ../configs/targets/batoid_sensing.yaml

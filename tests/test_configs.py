@@ -85,3 +85,28 @@ def test_pretrained_sensing_policy_finishes_the_line_from_both_headings() -> Non
         metrics = rollout(env, policy, seed=scenario.seed).env_metrics
         assert metrics["completed"], scenario.name
         assert metrics["time_to_finish_s"] < 100.0, (scenario.name, metrics["time_to_finish_s"])
+
+
+def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() -> None:
+    """The shipped correction of the LQR under sensing (``batoid_sensing_residual_ppo``) loads
+    like ``evaluate.py --run`` does and finishes the square on the held-out seed 100001 (the
+    first episode of ``courses-sensing``'s square), on which the LQR on the estimate alone
+    times out; measured 207.5 s and 2.96 J/m against the LQR's 5.98 J/m without finishing."""
+    import gymnasium as gym
+
+    from agents.rollout import rollout
+    from baselines.lqr import LQRPolicy
+    from evaluation.learned import load_run
+    from robots import robot_for_env
+
+    root = CONFIGS[0].parent.parent
+    learned = load_run(root / "pretrained/batoid_sensing_residual_ppo")
+    assert "correcting lqr" in learned.controller.description
+    square = {s.name: s for s in robot_for_env("BatoidWaypoint-v0").suites["courses-sensing"]}
+    scenario = square["square-sensing"]
+    env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **scenario.overrides})
+    policy = rollout(env, learned.controller.make_policy(env), seed=scenario.seed).env_metrics
+    lqr = rollout(env, LQRPolicy(env), seed=scenario.seed).env_metrics
+    assert not lqr["completed"]
+    assert policy["completed"] and policy["time_to_finish_s"] < 250.0
+    assert policy["energy_per_m_j"] < 0.7 * lqr["energy_per_m_j"]
