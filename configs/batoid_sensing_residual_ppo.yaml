@@ -16,7 +16,8 @@
 #   randomized-sensing: completed 1.0 (LQR 0.95): met; overshoot 0.53 [0.43, 0.63] x: not
 #                       resolved; energy 0.51 [0.47, 0.55] x: met; time 0.62 [0.58, 0.65] x: met
 #   line, +-45 deg:     steady mean |e| 0.22 [0.18, 0.26] m (LQR 0.31 m)  < 0.1 m: missed
-# Training: 428 s alone on 2 cores (seed 4), 761-772 s with two seeds sharing them. The energy
+# Training: 370-430 s on 2 cores (seed 4: 428 s; two runs of the same env cost sharing them:
+# 370, 379 s), 761-772 s with three or four jobs sharing them (seeds 0-3). The energy
 # saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests on the
 # model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -56,7 +57,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 1000000          # 428 s alone on 2 cores; ~13 min with two runs sharing them
+  total_timesteps: 1000000          # 370-430 s on 2 cores (two runs at once: ~380 s each)
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null
