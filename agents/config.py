@@ -15,14 +15,13 @@ import re
 from pathlib import Path
 from typing import Any, Literal
 
-import gymnasium as gym
 import pydantic
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from agents.registry import ENV_SPECS
 from agents.residual import Residual
-from baselines.gains import make_policy, read_gains
+from baselines.gains import check_gains, make_policy, read_gains
 
 
 class ConfigError(Exception):
@@ -148,13 +147,10 @@ class EnvConfig(_Strict):
                 f"residual_gains: {self.residual_gains} holds gains of {controller}, "
                 f"not of the residual's {self.residual}"
             )
-        probe = gym.make(self.id, **self.kwargs)
-        try:  # unknown gains, values the controller refuses on this env
-            make_policy(controller, probe, gains)
+        try:
+            check_gains(controller, gains, self.id, self.kwargs)
         except ValueError as exc:
             raise ValueError(f"residual_gains: {self.residual_gains}: {exc}") from None
-        finally:
-            probe.close()
         return Residual(
             f"{base.name} with the gains of {self.residual_gains}",
             lambda env: make_policy(controller, env, gains),

@@ -27,6 +27,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
+
 from baselines.los import LOSPolicy
 from baselines.lqr import LQRConfig, LQRPolicy
 
@@ -115,6 +117,16 @@ def make_policy(controller: str, env, gains: dict[str, float]) -> LOSPolicy | LQ
     if controller == "lqr":
         return _lqr(env, gains)
     return _los(env, gains, integral=controller == "ilos")
+
+
+def check_gains(controller: str, gains: dict[str, float], env_id: str, env_kwargs=None) -> None:
+    """Build ``controller`` with ``gains`` once on a probe env ``env_id(**env_kwargs)``, so
+    that an unknown gain or a value the controller refuses there is a ValueError up front."""
+    probe = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        make_policy(controller, probe, gains)
+    finally:
+        probe.close()
 
 
 def policy_gains(controller: str, policy: LOSPolicy | LQRPolicy) -> dict[str, float]:

@@ -13,7 +13,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from agents.policy import Policy
-from baselines.gains import make_policy, read_gains
+from baselines.gains import check_gains, make_policy, read_gains
 from evaluation import EvaluationError
 from robots import UnknownRobotError, controllers, robot_for_env
 
@@ -72,13 +72,10 @@ def tuned_controller(path: Path, env_id: str | None = None) -> Controller:
     except ValueError as exc:
         raise EvaluationError(f"--gains {exc}") from None
     paper = paper_controller(name, env_id)
-    env = gym.make(paper.env_id)
     try:
-        make_policy(name, env, gains)  # unknown gains, values the controller refuses
+        check_gains(name, gains, paper.env_id)
     except ValueError as exc:
         raise EvaluationError(f"--gains {path}: {exc}") from None
-    finally:
-        env.close()
 
     def policy(env: gym.Env) -> Policy:
         try:  # e.g. a saturation beyond the actuator limit of the scenario's env
