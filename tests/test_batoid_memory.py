@@ -1,6 +1,7 @@
 """``BatoidWaypoint-v0``'s memory for a memoryless policy (docs/sensing.md#the-sensing-env): the
 ``cross_track_integral`` and ``fin_error_estimate`` observation extras, and the ``time_weight``
-reward term. All off by default; on, they change nothing but their own columns or term."""
+and ``action_rate_weight`` reward terms. All off by default; on, they change nothing but their
+own columns or term."""
 
 from __future__ import annotations
 
@@ -144,10 +145,26 @@ def test_the_time_term_prices_every_second():
     assert math.isclose(terms.sum(), -0.7 * 20.0)
 
 
+def test_the_action_rate_term_prices_each_change_of_the_fin_command():
+    """-w * dt * sum((a_t - a_{t-1})^2) of the clipped action; the first step's change is
+    from the fins at rest (every action component -1)."""
+    kwargs = {"course": "square", "max_episode_seconds": 20.0}
+    _, rewards_off, infos_off, _ = _rollout(BatoidWaypointEnv(**kwargs), 60)
+    assert all(info["reward_terms"]["action_rate"] == 0.0 for info in infos_off)
+    env = BatoidWaypointEnv(action_rate_weight=3.0, **kwargs)
+    _, rewards, infos, _ = _rollout(env, 60)
+    actions = np.random.default_rng(2).uniform(-1, 1, (60, 4))  # _rollout's actions
+    changes = np.diff(np.vstack([-np.ones(4), actions]), axis=0)
+    terms = np.array([info["reward_terms"]["action_rate"] for info in infos])
+    np.testing.assert_allclose(terms, -3.0 * env.control_period * np.sum(changes**2, axis=1))
+    np.testing.assert_allclose(rewards, rewards_off + terms, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
         ({"time_weight": -1.0}, "time_weight"),
+        ({"action_rate_weight": float("nan")}, "action_rate_weight"),
         ({"cross_track_integral_band": 0.0}, "cross_track_integral_band"),
         ({"cross_track_integral": "yes"}, "cross_track_integral"),
         ({"fin_error_estimate": 1}, "fin_error_estimate"),

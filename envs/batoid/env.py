@@ -88,6 +88,7 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``cross_track`` | -abs(cross-track) * control_period [m s] | ``cross_track_weight`` (1) |
     | ``overshoot`` | -(distance from the two legs of the corner at the current leg's start) * control_period [m s], from the switch to the leg until the robot is back on it (within 0.25 m, at least 0.25 m along it: the corner overshoot metric's window, whose maximum this distance is; :func:`envs.common.metrics.corner_excursion`); 0 on the first leg | ``overshoot_weight`` (0: off) |
     | ``time`` | -control_period [s] on every step: a price on slow swimming | ``time_weight`` (0: off) |
+    | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action (under ``env.residual`` the sum of base and correction the fins receive) [s]: a price on fin commands that switch from step to step | ``action_rate_weight`` (0: off) |
     | ``energy`` | -input energy of both flappers this step [J] (cycle-mean input power of the commanded gait, :mod:`envs.batoid.actuator`, tabulated; force mode: the gait the thrust map inverts the forces to) | ``energy_weight`` (0.01) |
     | ``completion`` | 1 on the step that completes the course | ``completion_bonus`` (10) |
     | ``corridor`` | -1 on the step that leaves the corridor (abs(cross-track) > ``corridor_half_width``, not completed) | ``corridor_penalty`` (0: off) |

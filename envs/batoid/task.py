@@ -99,6 +99,7 @@ class BatoidTaskConfig:
     corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
     overshoot_weight: float = 0.0  # per metre-second off a corner's legs, till back (0: off)
     time_weight: float = 0.0  # per second of the episode, a price on slow swimming (0: off)
+    action_rate_weight: float = 0.0  # per (change of the normalized action)^2 per second
     # Observation extras (appended after previous_action; off: the 11 + k features).
     cross_track_integral: bool = False  # integral of the cross-track error on the current leg
     cross_track_integral_band: float = 0.3  # [m] its soft anti-windup band b
@@ -173,6 +174,7 @@ class BatoidTaskConfig:
             "corridor_penalty",
             "overshoot_weight",
             "time_weight",
+            "action_rate_weight",
         )
         require_numbers(self, weights, 0.0, strict=False)
         try:
@@ -414,7 +416,6 @@ class BatoidWaypointTask(PathTask):
         # whether it is still out of the corner at that leg's start (not yet back on the leg).
         self._corner_leg = np.zeros(num_envs, dtype=np.int64)
         self._corner_open = np.ones(num_envs, dtype=bool)
-        self._zeros = np.zeros(num_envs)  # the value of a reward term at weight 0
 
     # ---- actions -----------------------------------------------------------------------------
     def gait_from_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -652,6 +653,7 @@ class BatoidWaypointTask(PathTask):
             if cfg.overshoot_weight
             else self._zeros,
             "energy": -cfg.energy_weight * step_energy,
+            "action_rate": self.action_rate_term(cfg.action_rate_weight),
             "time": np.full(self.num_envs, -cfg.time_weight * dt)
             if cfg.time_weight
             else self._zeros,

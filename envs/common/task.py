@@ -112,6 +112,7 @@ class PathTask:
         self.rngs = [np.random.default_rng() for _ in range(b)]
         self.prev_action = np.zeros((b, action_dim))
         self.action_change = np.zeros((b, action_dim))  # this step's action - the last one
+        self._zeros = np.zeros(b)  # the value of a reward term at weight 0
         self.last_obs = np.zeros((b, layout.size))
         self.stats = EpisodeStats(b, config.control_period, config.convergence_band)
         self.max_steps = np.ones(b, dtype=np.int64)
@@ -162,6 +163,14 @@ class PathTask:
     def episode_extras(self, i: int, completed: bool) -> dict[str, Any]:
         """Task-specific entries of robot i's ``episode_metrics``."""
         return {}
+
+    def action_rate_term(self, weight: float) -> np.ndarray:
+        """The ``action_rate`` reward term, -weight * sum((a_t - a_{t-1})^2) * control_period
+        per robot (a the clipped, normalized action); the shared zeros at weight 0."""
+        if not weight:
+            return self._zeros
+        change = self.action_change
+        return (-weight * self.control_period) * np.add.reduce(change * change, axis=1)
 
     # ---- the skeleton ----------------------------------------------------------------------
     def reset(self, indices: np.ndarray, seeds: Sequence[int | None]) -> np.ndarray:

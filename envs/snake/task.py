@@ -557,7 +557,6 @@ class SnakePathTask(PathTask):
         full, layout, self._observed_columns = config._observation_selection()
         self._full_obs_dim = full.size  # what measure() computes
         self._setup(config, num_envs, render_mode, action_dim, layout)
-        self._zeros = np.zeros(num_envs)  # the value of a reward term at weight 0
         # Commanded path speed v* per robot and the filtered along-path speed (the state of
         # the filter, updated after every step; see course_update).
         self.commanded_speed = np.zeros(num_envs)
@@ -721,10 +720,7 @@ class SnakePathTask(PathTask):
             "cross_track": (-cfg.cross_track_weight * dt) * abs_cross,
             "heading": (cfg.heading_weight * dt) * (np.cos(m["heading_error"]) - 1.0),
             "energy": -cfg.energy_weight * step_energy,
-            "action_rate": (-cfg.action_rate_weight * dt)
-            * np.add.reduce(self.action_change * self.action_change, axis=1)
-            if cfg.action_rate_weight
-            else zeros,
+            "action_rate": self.action_rate_term(cfg.action_rate_weight),
             "out_of_band": (-cfg.out_of_band_weight * dt) * (abs_cross > cfg.convergence_band)
             if cfg.out_of_band_weight
             else zeros,
