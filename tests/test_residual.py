@@ -13,6 +13,7 @@ from agents.config import Config, load_config
 from agents.residual import ResidualPolicy, residual_action
 from agents.training import make_vec_env
 from baselines.los import LOSPolicy
+from baselines.lqr import LQRPolicy
 from evaluation.learned import load_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,21 +124,51 @@ def test_a_batch_on_integral_los_resets_each_robots_integral_as_its_episode_ends
     venv.close()
 
 
-def test_a_residual_run_is_evaluated_with_its_base_controller(tmp_path):
-    """Train 2,048 steps on LOS; the loaded run's policy is LOS plus the agent's correction."""
+@pytest.mark.parametrize(
+    ("config", "sets", "base", "base_policy"),
+    [
+        (  # PPO on LOS, 2,048 steps
+            SMOKE,
+            [
+                "env.residual=los",
+                "train.total_timesteps=2048",
+                "train.eval_interval=100000",
+                "train.eval_scenarios=[lateral-parallel-0.89]",
+            ],
+            "los",
+            LOSPolicy,
+        ),
+        (  # the shipped SAC config on LQR under sensing, a tiny budget
+            ROOT / "configs" / "batoid_sensing_residual_sac.yaml",
+            [
+                "train.total_timesteps=256",
+                "algo.sac.learning_starts=64",
+                "algo.sac.batch_size=32",
+                "algo.sac.buffer_size=1000",
+                "train.checkpoint_interval=1000",
+                "env.kwargs.max_episode_seconds=20.0",
+                "train.eval_scenarios=[line]",
+            ],
+            "lqr",
+            LQRPolicy,
+        ),
+    ],
+    ids=["ppo-los", "sac-lqr-sensing"],
+)
+def test_a_residual_run_is_evaluated_with_its_base_controller(
+    tmp_path, config, sets, base, base_policy
+):
+    """The trained run loads as its base controller plus the agent's correction."""
     run_dir = tmp_path / "run"
-    args = ["--config", str(SMOKE), "--run-dir", str(run_dir), "--no-progress"]
-    sets = ["env.residual=los", "train.total_timesteps=2048", "train.eval_interval=100000"]
-    sets.append("train.eval_scenarios=[lateral-parallel-0.89]")
+    args = ["--config", str(config), "--run-dir", str(run_dir), "--no-progress"]
     assert train.main([*args, *(a for s in sets for a in ("--set", s))]) == 0
     learned = load_run(run_dir)
-    assert "correcting los" in learned.controller.description
-    env = gym.make("SnakePathFollowing-v0", **learned.env_kwargs)
+    assert f"correcting {base}" in learned.controller.description
+    env = gym.make(load_config(config).env.id, **learned.env_kwargs)
     obs, _ = env.reset(seed=1)
     policy = learned.controller.make_policy(env)
     assert isinstance(policy, ResidualPolicy)
     np.testing.assert_allclose(
-        policy.act(obs),
-        np.clip(LOSPolicy(env).act(obs) + 0.5 * policy.agent.act(obs), -1, 1),
+        policy.act(obs), np.clip(base_policy(env).act(obs) + 0.5 * policy.agent.act(obs), -1, 1)
     )
     env.close()
