@@ -6,7 +6,20 @@
 # and a price on switching (action_rate_weight 1), against the chatter of SAC's stochastic
 # actions. SAC's settings are batoid_sensing_sac.yaml's: 8 envs, one update of a 256-sample
 # batch per 8 samples, 200k steps.
-# STATUS: see docs/sensing.md#sac-on-lqr.
+# STATUS (seeds 0-4, train.py --config batoid_sensing_residual_sac --set experiment.seed=S; each
+# evaluated on the three suites as batoid_sensing_residual_ppo.yaml, against LQR on the
+# estimate on the same episodes; mean over seeds [95 % t interval], x LQR's):
+#   courses-sensing:    completed 0.970 (291 of 300)                  target 1: missed
+#                       overshoot 0.43 [0.38, 0.48] x (0.39 vs 0.91 m)  <= 0.5: met
+#                       energy 0.50 [0.47, 0.53] x (2.66 vs 5.30 J/m)   <= 0.9: met
+#                       time to finish 0.80 [0.72, 0.87] x (153 vs 192 s) <= 1: met
+#   randomized-sensing: completed 0.96 (96 of 100): missed; overshoot 0.60 [0.44, 0.75] x:
+#                       not resolved; energy 0.53 [0.45, 0.60] x: met; time 0.76 [0.69, 0.82] x: met
+#   line, +-45 deg:     steady mean |e| 0.18 [0.15, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
+# Training: 961-1115 s for 200k steps (207 steps/s with two runs sharing the 2 cores): over
+# the 10-min target. It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO
+# residual: fewer corner overshoots, more failed runs (13 of 400 against 1), slower. No
+# pretrained run (3.2 MB). docs/sensing.md#sac-on-lqr.
 experiment:
   name: batoid_sensing_residual_sac
   seed: 0

@@ -19,7 +19,8 @@
 # The policy SPINS: 3-22 net revolutions per course while drifting along the legs (a
 # model exploit of small yaw drag and quasi-steady thrust), so these numbers are no claim
 # about a swimming robot. randomized-sensing, line-headings-sensing and seeds 2-4 not run.
-# No pretrained run (3 MB). docs/sensing.md#sac-under-sensing.
+# No pretrained run (3 MB). docs/sensing.md#sac-under-sensing. Its successor, which does not
+# spin: batoid_sensing_residual_sac.yaml (SAC correcting LQR).
 experiment:
   name: batoid_sensing_sac
   seed: 0
