@@ -16,8 +16,8 @@
 #   randomized-sensing: completed 0.96 (96 of 100): missed; overshoot 0.60 [0.44, 0.75] x:
 #                       not resolved; energy 0.53 [0.45, 0.60] x: met; time 0.76 [0.69, 0.82] x: met
 #   line, +-45 deg:     steady mean |e| 0.18 [0.15, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
-# Training: 961-1115 s for 200k steps (207 steps/s with two runs sharing the 2 cores): over
-# the 10-min target. It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO
+# Training: 961-1115 s for 200k steps (207 steps/s with two runs sharing the 2 cores; 984 s
+# for seed 0 from this file, its first 100k steps alone in 459 s): over the 10-min target. It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO
 # residual: fewer corner overshoots, more failed runs (13 of 400 against 1), slower. No
 # pretrained run (3.2 MB). docs/sensing.md#sac-on-lqr.
 experiment:
