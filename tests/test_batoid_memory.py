@@ -16,6 +16,16 @@ from envs.common.path import CourseBatch
 from envs.common.task import CROSS_INTEGRAL_LIMIT
 
 
+class _Replay:
+    """A policy that sends the rows of ``actions`` in turn."""
+
+    def __init__(self, actions: np.ndarray) -> None:
+        self._rows = iter(actions)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return next(self._rows)
+
+
 def _rollout(env, steps: int, policy=None, seed: int = 4):
     """Seeded random gait actions (or ``policy``): observations, rewards, infos, and per step
     what the robot knows of its cross-track error and leg (the estimate's under sensing)."""
@@ -148,12 +158,12 @@ def test_the_time_term_prices_every_second():
 def test_the_action_rate_term_prices_each_change_of_the_fin_command():
     """-w * dt * sum((a_t - a_{t-1})^2) of the clipped action; the first step's change is
     from the fins at rest (every action component -1)."""
+    actions = np.random.default_rng(2).uniform(-1, 1, (60, 4))
     kwargs = {"course": "square", "max_episode_seconds": 20.0}
-    _, rewards_off, infos_off, _ = _rollout(BatoidWaypointEnv(**kwargs), 60)
+    _, rewards_off, infos_off, _ = _rollout(BatoidWaypointEnv(**kwargs), 60, _Replay(actions))
     assert all(info["reward_terms"]["action_rate"] == 0.0 for info in infos_off)
     env = BatoidWaypointEnv(action_rate_weight=3.0, **kwargs)
-    _, rewards, infos, _ = _rollout(env, 60)
-    actions = np.random.default_rng(2).uniform(-1, 1, (60, 4))  # _rollout's actions
+    _, rewards, infos, _ = _rollout(env, 60, _Replay(actions))
     changes = np.diff(np.vstack([-np.ones(4), actions]), axis=0)
     terms = np.array([info["reward_terms"]["action_rate"] for info in infos])
     np.testing.assert_allclose(terms, -3.0 * env.control_period * np.sum(changes**2, axis=1))

@@ -105,8 +105,8 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     square = {s.name: s for s in robot_for_env("BatoidWaypoint-v0").suites["courses-sensing"]}
     scenario = square["square-sensing"]
     env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **scenario.overrides})
-    policy = rollout(env, learned.controller.make_policy(env), seed=scenario.seed).env_metrics
+    corrected = rollout(env, learned.controller.make_policy(env), seed=scenario.seed).env_metrics
     lqr = rollout(env, LQRPolicy(env), seed=scenario.seed).env_metrics
     assert not lqr["completed"]
-    assert policy["completed"] and policy["time_to_finish_s"] < 250.0
-    assert policy["energy_per_m_j"] < 0.7 * lqr["energy_per_m_j"]
+    assert corrected["completed"] and corrected["time_to_finish_s"] < 250.0
+    assert corrected["energy_per_m_j"] < 0.7 * lqr["energy_per_m_j"]
