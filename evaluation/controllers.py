@@ -6,11 +6,13 @@ with tuned gains comes from a gains file (:func:`tuned_controller`, ``docs/contr
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 
 from agents.policy import Policy
 from baselines.gains import check_gains, make_policy, read_gains
@@ -86,3 +88,45 @@ def tuned_controller(path: Path, env_id: str | None = None) -> Controller:
     listed = ", ".join(f"{k}={v:.4g}" for k, v in gains.items())
     description = f"{name} with tuned gains ({listed}) from {path}"
     return Controller(path.stem, paper.env_id, policy, description, tunes=name)
+
+
+class NoisyPolicy:
+    """``policy``'s actions plus white Gaussian noise of ``std`` on every entry, clipped to
+    ``[low, high]`` (the action space). The k-th episode since the policy was made draws its
+    noise from seed k, so an evaluation repeats exactly and, within a scenario, every run of
+    the same suite sees the same noise."""
+
+    def __init__(self, policy: Policy, std: float, low: np.ndarray, high: np.ndarray) -> None:
+        self.policy = policy
+        self.std = std
+        self.low = low
+        self.high = high
+        self._episodes = 0
+        self._rng = np.random.default_rng(0)
+
+    def reset(self) -> None:
+        self.policy.reset()
+        self._rng = np.random.default_rng(self._episodes)
+        self._episodes += 1
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        action = self.policy.act(observation)
+        noise = self.std * self._rng.standard_normal(np.shape(action))
+        return np.clip(action + noise, self.low, self.high)
+
+
+def with_action_noise(controller: Controller, std: float) -> Controller:
+    """``controller`` with its actions dithered by :class:`NoisyPolicy` (``evaluate.py
+    --action-noise``): what an untrained residual agent's exploration adds to its base
+    controller, or a robustness check against command noise. Named ``<name>+noise<std>``."""
+
+    def policy(env: gym.Env) -> Policy:
+        space = env.action_space
+        return NoisyPolicy(controller.make_policy(env), std, space.low, space.high)
+
+    return dataclasses.replace(
+        controller,
+        name=f"{controller.name}+noise{std:g}",
+        make_policy=policy,
+        description=f"{controller.description}, plus N(0, {std:g}^2) on every action entry",
+    )

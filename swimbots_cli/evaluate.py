@@ -5,7 +5,8 @@
     swimbots-evaluate --run RUN_DIR [--baseline {los,ilos,lqr}] [--suite NAME] ...
     swimbots-evaluate --model PATH [--env ID] [--baseline ...] ...
     swimbots-evaluate --controller {los,ilos,lqr} [--baseline ...] [--suite NAME] ...
-      common: [--gains FILE] [--episodes N] [--seed S] [--max-seconds T] [--out DIR] [--video]
+      common: [--gains FILE] [--action-noise STD] [--episodes N] [--seed S] [--max-seconds T]
+              [--out DIR] [--video]
       --run/--model: [--all-gaits]
 
 The controller and suite choices are the robots' declarations (``robots/``). Every controller
@@ -13,7 +14,9 @@ runs the same scenarios with the same seeds (the robots' suites). A learned poli
 on the scenarios it was trained for (its gait): the others are skipped, with one line saying
 so, unless ``--all-gaits``. ``--gains FILE`` (a gains study's ``gains.json``) runs the paper
 controller it names with tuned gains, named after the file: the subject with ``--controller``
-(compared with the paper gains by default), else the baseline. Writes
+(compared with the paper gains by default), else the baseline. ``--action-noise STD`` adds
+seeded Gaussian noise to the subject's actions (named ``<name>+noise<STD>``; the baseline runs
+clean, so ``--controller lqr --baseline lqr --action-noise 0.5`` compares the two). Writes
 ``metrics.json`` (schema: evaluation/README.md), ``report.md``, ``plots/<scenario>.png`` and,
 with ``--video``, ``videos/<controller>-<scenario>.gif`` to ``--out`` (default
 ``reports/<label>-<timestamp>/``). Progress goes to stderr. Exit codes: 0 done, 2 bad input
@@ -28,7 +31,7 @@ import time
 from pathlib import Path
 
 from agents.stopping import StopRequest
-from evaluation.arguments import OneLineParser, add_episode_arguments
+from evaluation.arguments import OneLineParser, add_episode_arguments, positive
 
 FRAME_EVERY = 5  # video: every 5th control step ...
 GIF_FPS = 10  # ... played at 10 frames/s (5x real time at the 0.1 s control period)
@@ -102,6 +105,15 @@ def _parser(prog: str) -> argparse.ArgumentParser:
         help="snake physics for every controller (default: the run's, else analytic; "
         "docs/mujoco.md); the sim2sim suite runs both",
     )
+    p.add_argument(
+        "--action-noise",
+        type=positive(float),
+        metavar="STD",
+        help="add white Gaussian noise of this std (normalized action units, clipped to the "
+        "action space; seeded per episode) to the evaluated controller's actions, e.g. the "
+        "dither of a residual agent's exploration (docs/sensing.md#noise-alone); the "
+        "baseline runs without it",
+    )
     add_episode_arguments(p, episodes=1)
     p.add_argument(
         "--out",
@@ -120,7 +132,12 @@ def _parser(prog: str) -> argparse.ArgumentParser:
 
 def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -> Path:
     from evaluation import EvaluationError
-    from evaluation.controllers import default_baseline, paper_controller, tuned_controller
+    from evaluation.controllers import (
+        default_baseline,
+        paper_controller,
+        tuned_controller,
+        with_action_noise,
+    )
     from evaluation.learned import load_model, load_run
     from evaluation.plots import scenario_figure
     from evaluation.report import metrics_document, render_report, write_json
@@ -144,6 +161,9 @@ def _evaluate(args: argparse.Namespace, command: list[str], stop: StopRequest) -
     else:
         learned = load_run(args.run) if args.run else load_model(args.model, args.env)
         subject, env_kwargs, label = learned.controller, learned.env_kwargs, learned.label
+    if args.action_noise is not None:
+        subject = with_action_noise(subject, args.action_noise)
+        label += f"-noise{args.action_noise:g}"
     env_id = subject.env_id
     robot = robot_for_env(env_id)
     if args.env is not None and args.env != env_id:

@@ -24,6 +24,7 @@ from agents.stopping import StopSignal, raising_stop_signals
 from baselines.lqr import LQRPolicy
 from envs.batoid.courses import NAMED_COURSES
 from envs.snake.scenarios import PAPER_SCENARIOS
+from evaluation.controllers import NoisyPolicy
 from evaluation.plots import scenario_figure
 from robots import robot_for_env
 
@@ -312,3 +313,48 @@ def test_a_stop_signal_python_drops_is_raised_at_the_next_check(monkeypatch):
         with pytest.raises(StopSignal):
             stop.raise_if_requested()
     assert ignored == []
+
+
+def test_noisy_policy_adds_seeded_clipped_gaussian_noise():
+    class Constant:
+        resets = 0
+
+        def reset(self):
+            self.resets += 1
+
+        def act(self, observation):
+            return np.array([0.0, 0.9, -0.2, 0.5])
+
+    low, high = -np.ones(4), np.ones(4)
+    noisy = NoisyPolicy(Constant(), 0.3, low, high)
+    episodes = []
+    for _ in range(2):
+        noisy.reset()
+        episodes.append(np.array([noisy.act(None) for _ in range(4000)]))
+    assert noisy.policy.resets == 2
+    first = episodes[0]
+    assert first.min() >= -1 and first.max() <= 1
+    assert (first[:, 1] == 1).mean() > 0.3  # 0.9 + N(0, 0.3^2) clipped: P(> 1) = 0.37
+    np.testing.assert_allclose(first[:, 0].std(), 0.3, rtol=0.05)
+    np.testing.assert_allclose(first[:, 0].mean(), 0.0, atol=0.02)
+    assert not np.array_equal(first, episodes[1])  # each episode its own stream ...
+    again = NoisyPolicy(Constant(), 0.3, low, high)
+    again.reset()
+    np.testing.assert_array_equal(first[:10], [again.act(None) for _ in range(10)])  # ... seeded
+
+
+def test_action_noise_evaluates_the_dithered_controller_beside_the_clean_one(tmp_path, capsys):
+    def run(out):
+        argv = ["--controller", "lqr", "--baseline", "lqr", "--action-noise", "0.5"]
+        argv += ["--suite", "courses", "--max-seconds", "30", "--out", str(out)]
+        code, err = run_cli(argv, capsys)
+        assert code == 0, err
+        return load_metrics(out)["results"]
+
+    results = run(tmp_path / "a")
+    assert sorted(results) == ["lqr", "lqr+noise0.5"]
+    for scenario in ("line", "square", "zigzag"):
+        (clean,) = results["lqr"][scenario]["episodes"]
+        (noisy,) = results["lqr+noise0.5"][scenario]["episodes"]
+        assert noisy["energy_j"] != clean["energy_j"], scenario
+    assert run(tmp_path / "b") == results  # the same noise on every run

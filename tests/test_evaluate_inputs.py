@@ -20,6 +20,9 @@ BAD_ARGUMENTS = {
     "negative episodes": ["--controller", "los", "--episodes", "-2"],
     "fractional episodes": ["--controller", "los", "--episodes", "1.5"],
     "run pointer to nothing": ["--run", "{dangling_pointer}"],
+    "action noise negative": ["--controller", "lqr", "--action-noise", "-0.5"],
+    "action noise zero": ["--controller", "lqr", "--action-noise", "0"],
+    "action noise nan": ["--controller", "lqr", "--action-noise", "nan"],
 }
 
 
