@@ -11,6 +11,7 @@ import pytest
 
 import evaluate
 from agents.rollout import rollout
+from baselines.gains import GAINS, check_gains, read_gains
 from baselines.los import LOSPolicy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,3 +86,13 @@ def test_tuned_los_runs_beside_the_paper_gains(tmp_path, capsys):
     first = doc["results"]["los-short"][scenario["name"]]["episodes"][0]
     paper = doc["results"]["los"][scenario["name"]]["episodes"][0]
     assert first["mean_abs_cross_track_m"] != paper["mean_abs_cross_track_m"]  # other gains
+
+
+@pytest.mark.parametrize(
+    "path", sorted(ROOT.glob("baselines/tuned/*/*-tuned.json")), ids=lambda p: p.parent.name
+)
+def test_every_shipped_gains_file_drives_the_env_it_was_tuned_on(path):
+    name, gains = read_gains(path)
+    env = json.loads(path.read_text())["env"]
+    check_gains(name, gains, env["id"], env["kwargs"])  # raises on a gain the controller refuses
+    assert gains and name in GAINS
