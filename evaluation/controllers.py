@@ -93,8 +93,8 @@ def tuned_controller(path: Path, env_id: str | None = None) -> Controller:
 class NoisyPolicy:
     """``policy``'s actions plus white Gaussian noise of ``std`` on every entry, clipped to
     ``[low, high]`` (the action space). The k-th episode since the policy was made draws its
-    noise from seed k, so an evaluation repeats exactly and, within a scenario, every run of
-    the same suite sees the same noise."""
+    noise from seed k, so an evaluation repeats exactly (evaluate.py makes one policy per
+    scenario: episode k of every scenario draws from seed k)."""
 
     def __init__(self, policy: Policy, std: float, low: np.ndarray, high: np.ndarray) -> None:
         self.policy = policy
