@@ -28,3 +28,7 @@ runs:
     suite: courses-sensing
     baselines: [lqr]
     targets: ../configs/targets/batoid_sensing.yaml
+  batoid_sensing_residual_tuned_ppo:  # the same correction, to the LQR with tuned gains
+    suite: courses-sensing
+    baselines: [lqr, ../baselines/tuned/sensing/lqr-tuned.json]
+    targets: ../configs/targets/batoid_sensing.yaml

@@ -110,3 +110,32 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     assert not lqr["completed"]
     assert corrected["completed"] and corrected["time_to_finish_s"] < 250.0
     assert corrected["energy_per_m_j"] < 0.7 * lqr["energy_per_m_j"]
+
+
+def test_pretrained_residual_on_tuned_lqr_beats_the_tuned_lqr_on_the_zigzag() -> None:
+    """The shipped correction of the tuned LQR (``batoid_sensing_residual_tuned_ppo``) loads
+    with its base, the LQR with ``baselines/tuned/sensing/lqr-tuned.json``, and on the held-out
+    zigzag of ``courses-sensing`` (seed 100002) finishes sooner, on less energy and with less
+    than half the tuned LQR's mean corner overshoot: measured 109.25 s, 2.99 J/m, 0.60 m
+    against 133.0 s, 4.37 J/m, 1.59 m."""
+    import gymnasium as gym
+
+    from agents.rollout import rollout
+    from baselines.gains import make_policy, read_gains
+    from evaluation.learned import load_run
+    from robots import robot_for_env
+
+    root = CONFIGS[0].parent.parent
+    gains_file = "baselines/tuned/sensing/lqr-tuned.json"
+    learned = load_run(root / "pretrained/batoid_sensing_residual_tuned_ppo")
+    assert f"correcting lqr with the gains of {gains_file}" in learned.controller.description
+    courses = {s.name: s for s in robot_for_env("BatoidWaypoint-v0").suites["courses-sensing"]}
+    zigzag = courses["zigzag-sensing"]
+    env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **zigzag.overrides})
+    corrected = rollout(env, learned.controller.make_policy(env), seed=zigzag.seed).env_metrics
+    name, gains = read_gains(root / gains_file)
+    tuned = rollout(env, make_policy(name, env, gains), seed=zigzag.seed).env_metrics
+    assert corrected["completed"] and tuned["completed"]
+    assert corrected["time_to_finish_s"] < tuned["time_to_finish_s"]
+    assert corrected["energy_per_m_j"] < 0.8 * tuned["energy_per_m_j"]
+    assert corrected["mean_corner_overshoot_m"] < 0.5 * tuned["mean_corner_overshoot_m"]
