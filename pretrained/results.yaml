@@ -26,7 +26,7 @@ runs:
     targets: ../configs/targets/batoid_sensing.yaml
   batoid_sensing_residual_ppo:      # the same task: the policy's action is a correction to LQR's
     suite: courses-sensing
-    baselines: [lqr]
+    baselines: [lqr, ../baselines/tuned/sensing/lqr-tuned.json]
     targets: ../configs/targets/batoid_sensing.yaml
   batoid_sensing_residual_tuned_ppo:  # the same correction, to the LQR with tuned gains
     suite: courses-sensing
