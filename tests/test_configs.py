@@ -121,7 +121,7 @@ def test_pretrained_residual_on_tuned_lqr_beats_the_tuned_lqr_on_the_zigzag() ->
     import gymnasium as gym
 
     from agents.rollout import rollout
-    from baselines.gains import make_policy, read_gains
+    from evaluation.controllers import tuned_controller
     from evaluation.learned import load_run
     from robots import robot_for_env
 
@@ -133,8 +133,8 @@ def test_pretrained_residual_on_tuned_lqr_beats_the_tuned_lqr_on_the_zigzag() ->
     zigzag = courses["zigzag-sensing"]
     env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **zigzag.overrides})
     corrected = rollout(env, learned.controller.make_policy(env), seed=zigzag.seed).env_metrics
-    name, gains = read_gains(root / gains_file)
-    tuned = rollout(env, make_policy(name, env, gains), seed=zigzag.seed).env_metrics
+    tuned_lqr = tuned_controller(root / gains_file, "BatoidWaypoint-v0")
+    tuned = rollout(env, tuned_lqr.make_policy(env), seed=zigzag.seed).env_metrics
     assert corrected["completed"] and tuned["completed"]
     assert corrected["time_to_finish_s"] < tuned["time_to_finish_s"]
     assert corrected["energy_per_m_j"] < 0.8 * tuned["energy_per_m_j"]
