@@ -17,9 +17,12 @@
 #                       not resolved; energy 0.53 [0.45, 0.60] x: met; time 0.76 [0.69, 0.82] x: met
 #   line, +-45 deg:     steady mean |e| 0.18 [0.15, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
 # Training: 961-1115 s for 200k steps (207 steps/s with two runs sharing the 2 cores; 984 s
-# for seed 0 from this file, its first 100k steps alone in 459 s): over the 10-min target. It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO
-# residual: fewer corner overshoots, more failed runs (13 of 400 against 1), slower. No
-# pretrained run (3.2 MB). docs/sensing.md#sac-on-lqr.
+# for seed 0 from this file, its first 100k steps alone in 459 s): over the 10-min target; the
+# 25,000 updates alone take 530-600 s (benchmarks/bench_sac_update.py). net_arch [64, 64] trains in
+# 270-328 s but loses the corner result (five seeds: overshoot 0.50 [0.15, 0.84] x, 278 of 300).
+# It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO residual: fewer
+# corner overshoots, more failed runs (13 of 400 against 1), slower. No pretrained run (3.2 MB).
+# docs/sensing.md#sac-on-lqr.
 experiment:
   name: batoid_sensing_residual_sac
   seed: 0

@@ -1,0 +1,144 @@
+"""Cost of one SAC update against its network size, on the batoid sensing env's spaces.
+
+    python benchmarks/bench_sac_update.py [--json] [--quick] [--repeats N] [--updates N]
+
+Question answered: how much of the 10-min training budget do SAC's updates take, and what
+does a smaller network buy? ``configs/batoid_sensing_residual_sac.yaml`` does one update of a
+256-sample batch per 8 env samples, i.e. 25,000 updates in its 200k steps
+(docs/sensing.md#sac-on-lqr). Each configuration is SB3's ``SAC`` with the config's settings
+(``SETTINGS``; the observation and action spaces of ``BatoidWaypoint-v0`` with sensing, gait
+actions) and a replay buffer filled with random transitions; the timed call is
+``model.train(gradient_steps=--updates, batch_size=256)``: critic and actor losses, the
+entropy coefficient, the target networks' Polyak update.
+
+Figure: ``ms_per_update`` for each ``net_arch`` (best of ``--repeats`` interleaved windows,
+torch on one thread as in training), and ``ratio_vs_256`` against [256, 256] in the same run;
+``updates_s_per_200k`` = 25,000 x ms_per_update, the config's update time in seconds.
+
+``--json`` prints one JSON object on stdout; progress lines go to stderr. Exits 0 always.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+if str(REPO_ROOT) not in sys.path:  # run from a checkout without installing it
+    sys.path.insert(0, str(REPO_ROOT))
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+from stable_baselines3 import SAC  # noqa: E402
+from stable_baselines3.common.logger import configure  # noqa: E402
+
+import envs  # noqa: E402, F401  (registers our env ids)
+from benchmarks.common import LoadMeter, log, machine_meta, print_footer  # noqa: E402
+
+NET_ARCHS = ([256, 256], [128, 128], [64, 64])
+SETTINGS = {  # configs/batoid_sensing_residual_sac.yaml's algo.sac
+    "learning_rate": 3.0e-4,
+    "buffer_size": 20_000,  # the config holds 300k; sampling cost does not depend on size
+    "batch_size": 256,
+    "tau": 0.005,
+    "gamma": 0.995,
+    "ent_coef": "auto",
+    "device": "cpu",
+}
+UPDATES_PER_RUN = 200_000 // 8  # one update per step of the 8 envs
+
+
+def _model(net_arch: list[int], spaces: gym.Env, fill: int) -> SAC:
+    """SAC on ``spaces`` (only its spaces are used) with ``fill`` random transitions stored."""
+    model = SAC("MlpPolicy", spaces, policy_kwargs={"net_arch": net_arch}, seed=0, **SETTINGS)
+    rng = np.random.default_rng(0)
+    obs_dim = spaces.observation_space.shape[0]
+    act_dim = spaces.action_space.shape[0]
+    for _ in range(fill):
+        model.replay_buffer.add(
+            rng.standard_normal((1, obs_dim)).astype(np.float32),
+            rng.standard_normal((1, obs_dim)).astype(np.float32),
+            rng.uniform(-1, 1, (1, act_dim)).astype(np.float32),
+            rng.standard_normal(1).astype(np.float32),
+            np.zeros(1, dtype=np.float32),
+            [{}],
+        )
+    model.set_logger(configure(None, []))  # model.train records its losses here
+    model.train(gradient_steps=5, batch_size=SETTINGS["batch_size"])  # warm-up
+    return model
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    parser.add_argument("--quick", action="store_true", help="2 repeats of 50 updates")
+    parser.add_argument("--repeats", type=int, default=5, help="timed windows per network")
+    parser.add_argument("--updates", type=int, default=200, help="updates per timed window")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.repeats, args.updates = 2, 50
+    if args.repeats < 1 or args.updates < 1:
+        parser.error("--repeats and --updates must be >= 1")
+
+    started = time.perf_counter()
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
+    torch.set_num_threads(1)
+    spaces = gym.make("BatoidWaypoint-v0", sensors=True, action_mode="gait")
+    models = {}
+    for arch in NET_ARCHS:
+        log(f"building SAC {arch}")
+        models[str(arch)] = _model(arch, spaces, fill=2_000)
+    windows: dict[str, list[float]] = {key: [] for key in models}
+    samples = []
+    for repeat in range(args.repeats):  # interleaved: machine noise hits every network alike
+        for key, model in models.items():
+            with LoadMeter() as meter:
+                start = time.perf_counter()
+                model.train(gradient_steps=args.updates, batch_size=SETTINGS["batch_size"])
+                seconds = time.perf_counter() - start
+            windows[key].append(1e3 * seconds / args.updates)
+            samples.append({"net_arch": key, "other_cpus": meter.other_cpus})
+            log(f"repeat {repeat + 1}/{args.repeats} {key}: {windows[key][-1]:.2f} ms/update")
+
+    reference = min(windows[str(NET_ARCHS[0])])
+    results = {
+        key: {
+            "ms_per_update": round(min(values), 3),
+            "median_ms_per_update": round(float(np.median(values)), 3),
+            "ratio_vs_256": round(min(values) / reference, 3),
+            "updates_s_per_200k": round(UPDATES_PER_RUN * min(values) / 1e3, 1),
+        }
+        for key, values in windows.items()
+    }
+    meta = machine_meta(samples, load_before)
+    meta["total_run_s"] = round(time.perf_counter() - started, 1)
+    meta.update(
+        {
+            "torch_threads": 1,
+            "updates_per_window": args.updates,
+            "repeats": args.repeats,
+            "obs_dim": int(spaces.observation_space.shape[0]),
+            "action_dim": int(spaces.action_space.shape[0]),
+        }
+    )
+    if args.json:
+        print(json.dumps({"results": results, "settings": SETTINGS, "meta": meta}, indent=2))
+        return 0
+    print("| net_arch | ms per update (best) | median | × [256, 256] | updates of a 200k run [s] |")
+    print("|---|---:|---:|---:|---:|")
+    for key, row in results.items():
+        print(
+            f"| {key} | {row['ms_per_update']:.2f} | {row['median_ms_per_update']:.2f} | "
+            f"{row['ratio_vs_256']:.2f} | {row['updates_s_per_200k']:.0f} |"
+        )
+    print_footer(meta, "the best column is the least affected")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
