@@ -16,10 +16,13 @@
 #   randomized-sensing: completed 0.96 (96 of 100): missed; overshoot 0.60 [0.44, 0.75] x:
 #                       not resolved; energy 0.53 [0.45, 0.60] x: met; time 0.76 [0.69, 0.82] x: met
 #   line, +-45 deg:     steady mean |e| 0.18 [0.15, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
-# Training: 961-1115 s for 200k steps (207 steps/s with two runs sharing the 2 cores; 984 s
-# for seed 0 from this file, its first 100k steps alone in 459 s): over the 10-min target; the
-# 25,000 updates alone take 530-600 s (benchmarks/bench_sac_update.py). net_arch [64, 64] trains in
-# 270-328 s but loses the corner result (five seeds: overshoot 0.50 [0.15, 0.84] x, 278 of 300).
+# Training: 498 s for 200k steps alone on the 2 cores with two torch threads (train.torch_threads
+# 2: seed 0 reproduced the one-thread run's weights and evaluations bit for bit; one thread:
+# 984 s, 961-1115 s for seeds 0-4 with two runs sharing the cores; with other jobs on
+# the cores use --set train.torch_threads=1). SAC's 25,000 updates are the cost
+# (benchmarks/bench_sac_update.py). Fewer updates lose the corner result: one per 16 samples
+# (n_envs 16; seeds 0, 1: overshoot 0.93-0.94 m, the LQR's) and net_arch [64, 64] (270-328 s;
+# five seeds: overshoot 0.50 [0.15, 0.84] x, 278 of 300).
 # It does not spin (batoid_sensing_sac.yaml's policies do). Against the PPO residual: fewer
 # corner overshoots, more failed runs (13 of 400 against 1), slower. No pretrained run (3.2 MB).
 # docs/sensing.md#sac-on-lqr.
@@ -63,6 +66,7 @@ algo:
     ent_coef: auto
 train:
   total_timesteps: 200000
+  torch_threads: 2                  # the updates on both cores: 498 s instead of 984 s alone
   checkpoint_interval: 50000
   eval_interval: 1000000            # none during the run (the summary evaluates the final model)
   eval_scenarios: null
