@@ -101,7 +101,8 @@ def straight_swim_bound(
 def suite_bounds(
     env_kwargs: dict, suite: str, episodes: int, limits: GaitLimits, env_id: str
 ) -> dict[tuple[str, int], float]:
-    """The bound of every episode of ``suite`` (its start read after the first 0.1 s step)."""
+    """The bound of every episode of ``suite``: its start is read after the first control step
+    (the env reports positions in ``info``), whose duration the bound adds back."""
     _, scenarios = get_suite(env_id, suite)
     bounds = {}
     for scenario in scenarios:
@@ -111,7 +112,7 @@ def suite_bounds(
             env.reset(seed=int(seed))
             _, _, _, _, info = env.step(np.zeros(1, dtype=np.float32))
             cross = info["cross_track_error"]
-            bounds[(scenario.name, int(seed))] = straight_swim_bound(
+            bounds[(scenario.name, int(seed))] = info["time"] + straight_swim_bound(
                 abs(cross), info["heading_error"], math.copysign(1.0, cross), limits, band
             )
         env.close()
