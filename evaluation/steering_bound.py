@@ -1,7 +1,7 @@
 """How fast could any steering of the snake's fixed gait converge? A straight-swim bound.
 
     python -m evaluation.steering_bound [--config configs/snake_steer_ppo.yaml]
-        [--suite randomized] [--episodes 20] [--compare EVAL_DIR ...] [--json FILE]
+        [--suite SUITE] [--episodes 20] [--compare EVAL_DIR ...] [--json FILE]
 
 The steering track (issue 11, docs/learning.md#a-bound-on-the-convergence-time) gives the
 agent LOS's authority: the joint offset phi_0 within +-phi0_max, on the paper's gait. An
@@ -49,7 +49,7 @@ class GaitLimits:
     turn_radius_m: float  # of the CM's circle at that yaw rate
 
 
-def _run(env_kwargs: dict, action: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _run(env_id: str, env_kwargs: dict, action: float) -> tuple[np.ndarray, ...]:
     """Times, CM positions and unwrapped heading errors of a run from rest on the path."""
     kwargs = {
         **env_kwargs,
@@ -57,7 +57,12 @@ def _run(env_kwargs: dict, action: float) -> tuple[np.ndarray, np.ndarray, np.nd
         "start_heading_max_deg": 0.0,
         "max_episode_seconds": RUN_S,
     }
-    env = gym.make("SnakePathFollowing-v0", **kwargs)
+    env = gym.make(env_id, **kwargs)
+    if not hasattr(env.unwrapped.config, "phi0_max_deg") or env.action_space.shape != (1,):
+        raise EvaluationError(
+            f"the bound needs a steering-only env (one action: phi_0 within phi0_max_deg); "
+            f"{env_id} with these arguments has action space {env.action_space}"
+        )
     env.reset(seed=0)
     times, positions, headings = [], [], []
     done = False
@@ -71,12 +76,12 @@ def _run(env_kwargs: dict, action: float) -> tuple[np.ndarray, np.ndarray, np.nd
     return np.array(times), np.array(positions), np.unwrap(np.array(headings))
 
 
-def measure_gait(env_kwargs: dict) -> GaitLimits:
+def measure_gait(env_id: str, env_kwargs: dict) -> GaitLimits:
     """The gait's straight speed (slope of x(t) after 20 s) and steepest steady turn."""
-    times, positions, _ = _run(env_kwargs, 0.0)
+    times, positions, _ = _run(env_id, env_kwargs, 0.0)
     late = times >= STRAIGHT_FIT_FROM_S
     speed = float(np.polyfit(times[late], positions[late, 0], 1)[0])
-    times, positions, headings = _run(env_kwargs, 1.0)
+    times, positions, headings = _run(env_id, env_kwargs, 1.0)
     late = times >= TURN_FROM_S
     duration = times[late][-1] - times[late][0]
     yaw_rate = abs(headings[late][-1] - headings[late][0]) / duration
@@ -150,18 +155,17 @@ def compare(bounds: dict[tuple[str, int], float], eval_dir: Path) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = OneLineParser(prog="python -m evaluation.steering_bound", description=__doc__)
     parser.add_argument("--config", default="configs/snake_steer_ppo.yaml")
-    parser.add_argument("--suite", default="randomized")
+    parser.add_argument("--suite", help="scenario suite (default: the robot's default suite)")
     parser.add_argument("--episodes", type=positive(int), default=20)
     parser.add_argument("--compare", nargs="*", type=Path, default=[], metavar="EVAL_DIR")
     parser.add_argument("--json", type=Path, metavar="FILE", help="write every episode's bound")
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)
-        if config.env.id != "SnakePathFollowing-v0":
-            raise EvaluationError(f"{args.config}: the bound is for the snake, not {config.env.id}")
         env_kwargs = dict(config.env.kwargs)
-        limits = measure_gait(env_kwargs)
-        bounds = suite_bounds(env_kwargs, args.suite, args.episodes, limits, config.env.id)
+        limits = measure_gait(config.env.id, env_kwargs)
+        suite, _ = get_suite(config.env.id, args.suite)
+        bounds = suite_bounds(env_kwargs, suite, args.episodes, limits, config.env.id)
         comparisons = {str(d): compare(bounds, d) for d in args.compare}
     except (ConfigError, EvaluationError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -172,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{math.degrees(limits.yaw_rate_rad_s):.1f} deg/s on a {limits.turn_radius_m:.3f} m radius"
     )
     print(
-        f"bound over {len(values)} episodes of {args.suite}: median {np.median(values):.2f} s, "
+        f"bound over {len(values)} episodes of {suite}: median {np.median(values):.2f} s, "
         f"mean {values.mean():.2f} s"
     )
     for directory, summary in comparisons.items():

@@ -10,6 +10,7 @@ from agents.config import load_config
 from evaluation import steering_bound
 from evaluation.steering_bound import GaitLimits, straight_swim_bound
 
+ENV_ID = "SnakePathFollowing-v0"
 LIMITS = GaitLimits(speed_m_s=0.1, yaw_rate_rad_s=math.radians(45.0), turn_radius_m=0.05)
 
 
@@ -53,7 +54,7 @@ def steering_kwargs():
 
 
 def test_measured_gait_limits_are_the_paper_gaits(steering_kwargs):
-    limits = steering_bound.measure_gait(steering_kwargs)
+    limits = steering_bound.measure_gait(ENV_ID, steering_kwargs)
     # lateral undulation alpha 30 deg, omega 120 deg/s: ~0.14 m/s straight, and with phi_0 at
     # 30 deg it turns almost on the spot (docs/learning.md#a-bound-on-the-convergence-time)
     assert 0.12 < limits.speed_m_s < 0.16
@@ -68,10 +69,8 @@ def test_paper_los_never_beats_the_bound(steering_kwargs, tmp_path):
     out = tmp_path / "los"
     args = ["--controller", "los", "--suite", "randomized", "--episodes", "1", "--no-baseline"]
     assert evaluate([*args, "--out", str(out)]) == 0
-    limits = steering_bound.measure_gait(steering_kwargs)
-    bounds = steering_bound.suite_bounds(
-        steering_kwargs, "randomized", 1, limits, "SnakePathFollowing-v0"
-    )
+    limits = steering_bound.measure_gait(ENV_ID, steering_kwargs)
+    bounds = steering_bound.suite_bounds(steering_kwargs, "randomized", 1, limits, ENV_ID)
     summary = steering_bound.compare(bounds, out)["los"]
     assert summary["episodes"] == 10
     assert summary["below_bound"] == 0
@@ -80,6 +79,6 @@ def test_paper_los_never_beats_the_bound(steering_kwargs, tmp_path):
 
 def test_bad_inputs_are_one_line_errors(tmp_path, capsys):
     assert steering_bound.main(["--config", "configs/batoid_sensing_ppo.yaml"]) == 2
-    assert "the bound is for the snake" in capsys.readouterr().err
+    assert "the bound needs a steering-only env" in capsys.readouterr().err
     assert steering_bound.main(["--compare", str(tmp_path)]) == 2
     assert "not an evaluation directory" in capsys.readouterr().err
