@@ -5,15 +5,16 @@
 Question answered: how much of the 10-min training budget do SAC's updates take, and what
 does a smaller network buy? ``configs/batoid_sensing_residual_sac.yaml`` does one update of a
 256-sample batch per 8 env samples, i.e. 25,000 updates in its 200k steps
-(docs/sensing.md#sac-on-lqr). Each configuration is SB3's ``SAC`` with the config's settings
-(``SETTINGS``; the observation and action spaces of ``BatoidWaypoint-v0`` with sensing, gait
-actions) and a replay buffer filled with random transitions; the timed call is
-``model.train(gradient_steps=--updates, batch_size=256)``: critic and actor losses, the
+(docs/sensing.md#sac-on-lqr). Each configuration is the config's SAC
+(``agents.training.build_model`` with ``algo.net_arch`` overridden, on the config's env for the
+observation and action spaces) with a replay buffer of random transitions; the timed call is
+``model.train(gradient_steps=--updates)`` on the config's batch: critic and actor losses, the
 entropy coefficient, the target networks' Polyak update.
 
 Figure: ``ms_per_update`` for each ``net_arch`` (best of ``--repeats`` interleaved windows,
-torch on one thread as in training), and ``ratio_vs_256`` against [256, 256] in the same run;
-``updates_s_per_200k`` = 25,000 x ms_per_update, the config's update time in seconds.
+torch on one thread: the cost per core; the config trains on two), and ``ratio_vs_256`` against
+[256, 256] in the same run; ``updates_s_per_200k`` = the run's updates (``meta.updates_per_run``)
+x ms_per_update, the config's update time on one thread in seconds.
 
 ``--json`` prints one JSON object on stdout; progress lines go to stderr. Exits 0 always.
 """
@@ -38,24 +39,25 @@ from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.logger import configure  # noqa: E402
 
 import envs  # noqa: E402, F401  (registers our env ids)
+from agents.config import Config, load_config  # noqa: E402
+from agents.training import build_model  # noqa: E402
 from benchmarks.common import LoadMeter, log, machine_meta, print_footer  # noqa: E402
 
+CONFIG = REPO_ROOT / "configs" / "batoid_sensing_residual_sac.yaml"
 NET_ARCHS = ([256, 256], [128, 128], [64, 64])
-SETTINGS = {  # configs/batoid_sensing_residual_sac.yaml's algo.sac
-    "learning_rate": 3.0e-4,
-    "buffer_size": 20_000,  # the config holds 300k; sampling cost does not depend on size
-    "batch_size": 256,
-    "tau": 0.005,
-    "gamma": 0.995,
-    "ent_coef": "auto",
-    "device": "cpu",
-}
-UPDATES_PER_RUN = 200_000 // 8  # one update per step of the 8 envs
 
 
-def _model(net_arch: list[int], spaces: gym.Env, fill: int) -> SAC:
-    """SAC on ``spaces`` (only its spaces are used) with ``fill`` random transitions stored."""
-    model = SAC("MlpPolicy", spaces, policy_kwargs={"net_arch": net_arch}, seed=0, **SETTINGS)
+def _updates_per_run(config: Config) -> int:
+    """SAC's updates in the config's run: ``gradient_steps`` per ``train_freq`` vector steps."""
+    sac = config.algo.sac
+    steps = config.train.total_timesteps // config.env.n_envs
+    return steps // sac.train_freq * sac.gradient_steps
+
+
+def _model(config: Config, spaces: gym.Env, fill: int) -> SAC:
+    """The config's SAC on ``spaces`` (only its spaces are used), ``fill`` random transitions
+    stored."""
+    model = build_model(config, spaces)
     rng = np.random.default_rng(0)
     obs_dim = spaces.observation_space.shape[0]
     act_dim = spaces.action_space.shape[0]
@@ -69,7 +71,7 @@ def _model(net_arch: list[int], spaces: gym.Env, fill: int) -> SAC:
             [{}],
         )
     model.set_logger(configure(None, []))  # model.train records its losses here
-    model.train(gradient_steps=5, batch_size=SETTINGS["batch_size"])  # warm-up
+    model.train(gradient_steps=5, batch_size=model.batch_size)  # warm-up
     return model
 
 
@@ -88,30 +90,36 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
     torch.set_num_threads(1)
-    spaces = gym.make("BatoidWaypoint-v0", sensors=True, action_mode="gait")
+    configs = {
+        str(arch): load_config(CONFIG, [f"algo.net_arch=[{','.join(map(str, arch))}]"])
+        for arch in NET_ARCHS
+    }
+    reference_config = configs[str(NET_ARCHS[0])]
+    spaces = gym.make(reference_config.env.id, **reference_config.env.kwargs)
     models = {}
-    for arch in NET_ARCHS:
-        log(f"building SAC {arch}")
-        models[str(arch)] = _model(arch, spaces, fill=2_000)
+    for key, config in configs.items():
+        log(f"building SAC {key}")
+        models[key] = _model(config, spaces, fill=2_000)
     windows: dict[str, list[float]] = {key: [] for key in models}
     samples = []
     for repeat in range(args.repeats):  # interleaved: machine noise hits every network alike
         for key, model in models.items():
             with LoadMeter() as meter:
                 start = time.perf_counter()
-                model.train(gradient_steps=args.updates, batch_size=SETTINGS["batch_size"])
+                model.train(gradient_steps=args.updates, batch_size=model.batch_size)
                 seconds = time.perf_counter() - start
             windows[key].append(1e3 * seconds / args.updates)
             samples.append({"net_arch": key, "other_cpus": meter.other_cpus})
             log(f"repeat {repeat + 1}/{args.repeats} {key}: {windows[key][-1]:.2f} ms/update")
 
     reference = min(windows[str(NET_ARCHS[0])])
+    updates_per_run = _updates_per_run(reference_config)
     results = {
         key: {
             "ms_per_update": round(min(values), 3),
             "median_ms_per_update": round(float(np.median(values)), 3),
             "ratio_vs_256": round(min(values) / reference, 3),
-            "updates_s_per_200k": round(UPDATES_PER_RUN * min(values) / 1e3, 1),
+            "updates_s_per_200k": round(updates_per_run * min(values) / 1e3, 1),
         }
         for key, values in windows.items()
     }
@@ -120,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     meta.update(
         {
             "torch_threads": 1,
+            "updates_per_run": updates_per_run,
             "updates_per_window": args.updates,
             "repeats": args.repeats,
             "obs_dim": int(spaces.observation_space.shape[0]),
@@ -127,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
         }
     )
     if args.json:
-        print(json.dumps({"results": results, "settings": SETTINGS, "meta": meta}, indent=2))
+        settings = reference_config.algo.hyperparameters
+        print(json.dumps({"results": results, "settings": settings, "meta": meta}, indent=2))
         return 0
     print("| net_arch | ms per update (best) | median | × [256, 256] | updates of a 200k run [s] |")
     print("|---|---:|---:|---:|---:|")

@@ -31,8 +31,10 @@ import gymnasium as gym
 import numpy as np
 
 from agents.config import ConfigError, load_config
+from envs.common.path import wrap_angle
 from evaluation import EvaluationError
 from evaluation.arguments import OneLineParser, positive
+from evaluation.seeds import episodes_of, read_evaluation
 from evaluation.suites import get_suite
 
 STRAIGHT_FIT_FROM_S = 20.0  # [s] the straight run's speed is fitted after the start from rest
@@ -95,12 +97,10 @@ def straight_swim_bound(
     """The idealized convergence time [s] from ``offset_m`` off the path on ``side`` (+1 left,
     -1 right) with ``heading_error`` [rad] (module docstring)."""
     distance = max(offset_m - band_m - 2.0 * limits.turn_radius_m, 0.0)
-    best = math.inf
-    for beta in np.radians(np.linspace(0.5, 90.0, 180)):
-        turn = abs((heading_error + side * beta + math.pi) % (2.0 * math.pi) - math.pi)
-        straight = distance / (limits.speed_m_s * math.sin(beta))
-        best = min(best, turn / limits.yaw_rate_rad_s + straight)
-    return best
+    beta = np.radians(np.linspace(0.5, 90.0, 180))  # approach angles to the path
+    turn = np.abs(wrap_angle(heading_error + side * beta))
+    straight = distance / (limits.speed_m_s * np.sin(beta))
+    return float(np.min(turn / limits.yaw_rate_rad_s + straight))
 
 
 def suite_bounds(
@@ -126,15 +126,12 @@ def suite_bounds(
 
 def compare(bounds: dict[tuple[str, int], float], eval_dir: Path) -> dict:
     """Per controller of an evaluation: median of convergence time / bound, episodes below."""
-    try:
-        results = json.loads((eval_dir / "metrics.json").read_text())["results"]
-    except (OSError, ValueError, KeyError) as exc:
-        raise EvaluationError(f"{eval_dir}: not an evaluation directory ({exc})") from None
+    document = read_evaluation(eval_dir)
     summary = {}
-    for controller, scenarios in results.items():
+    for controller, scenarios in document["results"].items():
         ratios, below = [], 0
-        for name, scenario in scenarios.items():
-            for episode in scenario["episodes"]:
+        for name in scenarios:
+            for episode in episodes_of(document, controller, name):
                 key = (name, int(episode["seed"]))
                 if key not in bounds:
                     raise EvaluationError(

@@ -81,4 +81,4 @@ def test_bad_inputs_are_one_line_errors(tmp_path, capsys):
     assert steering_bound.main(["--config", "configs/batoid_sensing_ppo.yaml"]) == 2
     assert "the bound needs a steering-only env" in capsys.readouterr().err
     assert steering_bound.main(["--compare", str(tmp_path)]) == 2
-    assert "not an evaluation directory" in capsys.readouterr().err
+    assert "not an evaluation's metrics.json" in capsys.readouterr().err
