@@ -12,6 +12,10 @@ runs:
     suite: randomized               # held-out random starts, 0.5-3 m, headings within +-100 deg
     baselines: [los, ../baselines/tuned/steering/los-tuned.json]
     targets: ../configs/targets/snake_steer.yaml   # evaluation/seeds.py's targets file
+  snake_steer_residual_ppo:         # steering track: PPO corrects tuned LOS's phi_0 (same authority)
+    suite: randomized
+    baselines: [los, ../baselines/tuned/steering/los-tuned.json]
+    targets: ../configs/targets/snake_steer.yaml
   snake_current_ppo:                # current track: the steering policy trained in currents
     suite: randomized-current       # held-out random starts in 0.05-0.07 m/s cross currents
     baselines: [ilos, ../baselines/tuned/current/ilos-tuned.json]

@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from agents.config import load_config
@@ -42,6 +43,34 @@ def test_pretrained_steering_policy_holds_the_path(tmp_path) -> None:
     for e in episodes:
         assert e["converged"] is True, e["seed"]
         assert e["steady_state_mean_abs_cross_track_m"] < 0.02, e["seed"]
+
+
+@pytest.mark.slow
+def test_pretrained_residual_on_tuned_los_converges_sooner_than_tuned_los(tmp_path) -> None:
+    """The shipped residual on tuned LOS, on the first held-out episode of each of the
+    ``randomized`` suite's ten start distributions, converges in every one, in a lower median
+    time than tuned LOS on the same starts (its own base: on 200 such episodes it is 0.90x
+    tuned LOS), and then holds |p_y| below the 0.02 m target. (Its energy per metre, LOS's
+    over the suite's 120 s episodes, is not checked here: over these 60 s it is higher, as its
+    approach costs more and its steady state less.)"""
+    import evaluate
+
+    root = CONFIGS[0].parent.parent
+    out = tmp_path / "report"
+    argv = ["--run", str(root / "pretrained/snake_steer_residual_ppo"), "--suite", "randomized"]
+    gains = str(root / "baselines/tuned/steering/los-tuned.json")
+    assert evaluate.main([*argv, "--gains", gains, "--max-seconds", "60", "--out", str(out)]) == 0
+    results = json.loads((out / "metrics.json").read_text())["results"]
+    policy, tuned = (
+        [e for r in results[name].values() for e in r["episodes"]]
+        for name in ("policy", "los-tuned")
+    )
+    assert len(policy) == len(tuned) == 10
+    assert all(e["converged"] for e in policy)
+    assert np.median([e["convergence_time_s"] for e in policy]) < np.median(
+        [e["convergence_time_s"] for e in tuned]
+    )
+    assert max(e["steady_state_mean_abs_cross_track_m"] for e in policy) < 0.02
 
 
 def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> None:
