@@ -22,7 +22,8 @@
 # metre 1.00x LOS [0.97, 1.04] (<= 1.05x: met). The trade: along the path it swims at 0.09-0.11
 # m/s in the steady state, against tuned LOS's 0.125 (at 35-38 J/m against 48). Seed 0 is
 # pretrained/snake_steer_residual_ppo (0.68x LOS, 0.89x tuned LOS, 0.0085 m, 0.97x the energy).
-# Cost: 2M steps; 754-833 s per seed with 5-7 jobs sharing the 2 cores.
+# Cost: 2M steps in 174 s on an idle 2-core machine (seed 0, 11.5k steps/s; the run reproduces
+# the shipped seed 0's weights bit for bit); 754-833 s per seed with 5-7 jobs sharing the cores.
 experiment:
   name: snake_steer_residual_ppo
   seed: 0
