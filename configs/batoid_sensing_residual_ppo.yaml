@@ -16,10 +16,11 @@
 #   randomized-sensing: completed 1.0 (LQR 0.95): met; overshoot 0.53 [0.43, 0.63] x: not
 #                       resolved; energy 0.51 [0.47, 0.55] x: met; time 0.62 [0.58, 0.65] x: met
 #   line, +-45 deg:     steady mean |e| 0.22 [0.18, 0.26] m (LQR 0.31 m)  < 0.1 m: missed
-# Retrained from the current code (2026-12-23) the five seeds differ from the shipped ones (which
-# came from other code or library versions; training itself is deterministic): 294 of 300 named-course runs (seed 0 leaves
-# the corridor 6 times), overshoot 0.51 [0.46, 0.56] x, energy 0.53 x, time 0.68 x, random
-# courses 100 of 100, line 0.22 m (docs/sensing.md#retrained-from-the-current-code).
+# Retrained from the current code (2026-12-23) the five seeds differ from the shipped ones,
+# which came from other code or library versions (training itself is deterministic): 294 of
+# 300 named-course runs (seed 0 leaves the corridor 6 times), overshoot 0.51 [0.46, 0.56] x,
+# energy 0.53 x, time 0.68 x, random courses 100 of 100, line 0.22 m
+# (docs/sensing.md#retrained-from-the-current-code).
 # Training: 370-430 s on 2 cores (seed 4: 428 s; two runs of the same env cost sharing them:
 # 370, 379 s), 761-772 s with three or four jobs sharing them (seeds 0-3). The energy
 # saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests on the

@@ -10,5 +10,5 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "torch==2.13.0"
-.venv/bin/python -m pip install --quiet -e ".[dev]" -c constraints.txt  # exact versions: constraints.txt
+.venv/bin/python -m pip install --quiet -e ".[dev]" -c constraints.txt
 echo "setup: .venv ready ($(.venv/bin/python --version))"

@@ -3,10 +3,10 @@
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from agents.config import load_config
+from evaluation.seeds import controller_statistic, episodes_of, read_evaluation
 
 CONFIGS = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml"))
 
@@ -60,16 +60,15 @@ def test_pretrained_residual_on_tuned_los_converges_sooner_than_tuned_los(tmp_pa
     argv = ["--run", str(root / "pretrained/snake_steer_residual_ppo"), "--suite", "randomized"]
     gains = str(root / "baselines/tuned/steering/los-tuned.json")
     assert evaluate.main([*argv, "--gains", gains, "--max-seconds", "60", "--out", str(out)]) == 0
-    results = json.loads((out / "metrics.json").read_text())["results"]
-    policy, tuned = (
-        [e for r in results[name].values() for e in r["episodes"]]
-        for name in ("policy", "los-tuned")
-    )
+    document = read_evaluation(out)
+    policy, tuned = (episodes_of(document, name) for name in ("policy", "los-tuned"))
     assert len(policy) == len(tuned) == 10
     assert all(e["converged"] for e in policy)
-    assert np.median([e["convergence_time_s"] for e in policy]) < np.median(
-        [e["convergence_time_s"] for e in tuned]
-    )
+    median = [
+        controller_statistic(document, name, "convergence_time_s", "median")
+        for name in ("policy", "los-tuned")
+    ]
+    assert median[0] < median[1]
     assert max(e["steady_state_mean_abs_cross_track_m"] for e in policy) < 0.02
 
 
