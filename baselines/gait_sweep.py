@@ -4,8 +4,9 @@ The classical answer to the gait-modulation track of ``SnakePathFollowing-v0`` (
 commanded path speed v* with the least energy, docs/tasks.md#gait-modulation): for each gait
 family (lateral undulation and eel-like motion, RAM (17), docs/snake.md#gaits) and each
 amplitude alpha and frequency omega of a grid, with the phase lag delta at the family's
-reference (40 deg for both), LOS (baselines/los.py, paper gains) steers one robot along the path
-and we measure its steady-state along-path speed and energy per metre.
+reference (40 deg for both) or over a grid of its own (``--delta-deg``), LOS (baselines/los.py,
+paper gains) steers one robot along the path and we measure its steady-state along-path speed
+and energy per metre.
 
 Episodes (:func:`measure_gait`) start on the path, aligned with it, at rest, with no current,
 and last ``seconds`` (60 s by default); the measures cover the steady window of
@@ -22,11 +23,13 @@ at a speed v, interpolating linearly between the front's gaits: the J/m of the b
 gait at v, what a policy that holds v is compared with.
 
     python -m baselines.gait_sweep [--quick] [--gaits lateral,eel] [--alpha-deg 15:45:5]
-        [--omega-deg-s 60:180:15] [--seconds 60] [--out DIR]
+        [--omega-deg-s 60:180:15] [--delta-deg 30:80:10] [--seconds 60] [--out DIR]
 
 writes ``DIR/gait_sweep.json`` (the grid, the front, its speed range and three commanded speeds
 spanning it) and ``DIR/gait_sweep.png`` (the plane). Both grid ranges default to the actuator
-ranges of ``configs/snake_gait_ppo.yaml``, so the baseline has the policy's authority.
+ranges of ``configs/snake_gait_ppo.yaml``, so the baseline has the policy's authority (which
+does not include delta: the shipped front, ``docs/gait_sweep.json``, keeps delta at 40 deg; what
+a delta grid adds is in docs/tasks.md#the-phase-lag).
 """
 
 from __future__ import annotations
@@ -86,10 +89,12 @@ def measure_gait(
     omega_deg_s: float,
     seconds: float = SECONDS,
     env_kwargs: dict[str, Any] | None = None,
+    delta_deg: float | None = None,
 ) -> GaitPoint:
-    """One LOS episode with the gait (``gait``, alpha, omega, the family's reference delta)
-    from on the path at rest; ``env_kwargs``: further env arguments (e.g. ``preset``)."""
-    delta = REFERENCE_GAITS[gait]["delta_deg"]
+    """One LOS episode with the gait (``gait``, alpha, omega, and delta: ``delta_deg`` or the
+    family's reference) from on the path at rest; ``env_kwargs``: further env arguments (e.g.
+    ``preset``)."""
+    delta = REFERENCE_GAITS[gait]["delta_deg"] if delta_deg is None else delta_deg
     env = SnakePathFollowingEnv(
         **(env_kwargs or {}),
         gait=gait,
@@ -146,13 +151,16 @@ def sweep(
     omegas_deg_s: list[float] | None = None,
     seconds: float = SECONDS,
     env_kwargs: dict[str, Any] | None = None,
+    deltas_deg: list[float] | None = None,
 ) -> list[GaitPoint]:
-    """:func:`measure_gait` over every family x alpha x omega."""
+    """:func:`measure_gait` over every family x delta x alpha x omega (``deltas_deg`` None:
+    each family's reference delta only)."""
     alphas_deg = alphas_deg or grid(*ALPHA_DEG)
     omegas_deg_s = omegas_deg_s or grid(*OMEGA_DEG_S)
     return [
-        measure_gait(g, a, w, seconds, env_kwargs)
+        measure_gait(g, a, w, seconds, env_kwargs, d)
         for g in gaits
+        for d in (deltas_deg or [None])
         for a in alphas_deg
         for w in omegas_deg_s
     ]
@@ -272,18 +280,21 @@ def plot(
 
 
 def gait_for_speed(
-    speed: float, points: list[dict] | list[GaitPoint], gait: str
+    speed: float, points: list[dict] | list[GaitPoint], gait: str, delta_deg: float | None = None
 ) -> tuple[float, float, float]:
-    """The sweep's cheapest gait of family ``gait`` at path speed ``speed`` [m/s]:
-    ``(alpha_deg, omega_deg_s, energy_per_m_j)``. Along each line of the grid (fixed alpha,
-    omega varying, and fixed omega, alpha varying; gaits that hold the path) alpha, omega and
-    J/m are interpolated linearly between neighbouring gaits whose speeds bracket ``speed``
-    (rising along the line); the least J/m wins. ValueError if no line reaches ``speed``."""
+    """The sweep's cheapest gait of family ``gait`` (at phase lag ``delta_deg``, by default the
+    family's reference) at path speed ``speed`` [m/s]: ``(alpha_deg, omega_deg_s,
+    energy_per_m_j)``. Along each line of the grid (fixed alpha, omega varying, and fixed omega,
+    alpha varying; gaits that hold the path) alpha, omega and J/m are interpolated linearly
+    between neighbouring gaits whose speeds bracket ``speed`` (rising along the line); the least
+    J/m wins. ValueError if no line reaches ``speed``."""
+    delta = REFERENCE_GAITS[gait]["delta_deg"] if delta_deg is None else delta_deg
     rows = [p if isinstance(p, dict) else asdict(p) for p in points]
     rows = [
         r
         for r in rows
         if r["gait"] == gait
+        and math.isclose(r["delta_deg"], delta)
         and not r["diverged"]
         and r["cross_track_m"] <= MAX_CROSS_TRACK
         and r["energy_per_m_j"] is not None
@@ -302,7 +313,7 @@ def gait_for_speed(
                 if best is None or jpm < best[2]:
                     best = (alpha, omega, jpm)
     if best is None:
-        raise ValueError(f"no {gait} gait of the sweep reaches {speed:g} m/s")
+        raise ValueError(f"no {gait} gait of the sweep (delta {delta:g} deg) reaches {speed:g} m/s")
     return best
 
 
@@ -337,7 +348,9 @@ class SweepGaitLOS:
     def _gait_action(self, speed: float) -> tuple[float, float]:
         """(omega action, alpha action) of the gait for ``speed``, cached per speed."""
         if speed not in self._gaits:
-            alpha, omega, _ = gait_for_speed(speed, self.points, self.config.gait_kind)
+            alpha, omega, _ = gait_for_speed(
+                speed, self.points, self.config.gait_kind, self.config.delta_deg
+            )
             actions = []
             for value, (lo, hi), name in (
                 (omega, self.config.omega_range_deg_s, "omega_range_deg_s"),
@@ -378,6 +391,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gaits", default=",".join(GAITS), help="comma-separated families")
     parser.add_argument("--alpha-deg", type=_grid_arg, help="lo:hi:step [deg] (15:45:5)")
     parser.add_argument("--omega-deg-s", type=_grid_arg, help="lo:hi:step [deg/s] (60:180:15)")
+    parser.add_argument(
+        "--delta-deg", type=_grid_arg, help="lo:hi:step [deg] (each family's reference, 40)"
+    )
     parser.add_argument("--seconds", type=float, help=f"episode length [s] ({SECONDS:g})")
     parser.add_argument("--quick", action="store_true", help="a 3 x 3 grid of 30 s episodes")
     parser.add_argument("--out", default="reports/gait_sweep", help="output folder")
@@ -392,12 +408,17 @@ def main(argv: list[str] | None = None) -> int:
     seconds = args.seconds if args.seconds is not None else defaults.get("seconds", SECONDS)
     if not (math.isfinite(seconds) and 1.0 <= seconds <= 3600.0):
         parser.error(f"--seconds must be in [1, 3600] (got {seconds:g})")
-    points = sweep(gaits, grid(*alpha), grid(*omega), seconds)
+    deltas = grid(*args.delta_deg) if args.delta_deg else None
+    points = sweep(gaits, grid(*alpha), grid(*omega), seconds, deltas_deg=deltas)
     settings = {
         "gaits": list(gaits),
         "alpha_deg": list(alpha),
         "omega_deg_s": list(omega),
-        "delta_deg": {g: REFERENCE_GAITS[g]["delta_deg"] for g in gaits},
+        "delta_deg": (
+            list(args.delta_deg)
+            if args.delta_deg
+            else {g: REFERENCE_GAITS[g]["delta_deg"] for g in gaits}
+        ),
         "seconds": seconds,
         "start": "on the path, aligned, at rest, no current",
         "steering": repr(LOSPolicy(config=SnakeTaskConfig())),
@@ -412,7 +433,8 @@ def main(argv: list[str] | None = None) -> int:
     for p in doc["front"]:
         print(
             f"  {p['gait']:7s} alpha {p['alpha_deg']:4.0f} deg  omega {p['omega_deg_s']:4.0f} "
-            f"deg/s  {p['speed_m_s']:.4f} m/s  {p['energy_per_m_j']:6.1f} J/m"
+            f"deg/s  delta {p['delta_deg']:3.0f} deg  {p['speed_m_s']:.4f} m/s  "
+            f"{p['energy_per_m_j']:6.1f} J/m"
         )
     if "commanded_speeds_m_s" in doc:
         lo, hi = doc["front_speed_range_m_s"]

@@ -76,6 +76,32 @@ def test_quick_cli_writes_the_grid_the_front_and_the_plane(tmp_path):
     assert lo == min(p["speed_m_s"] for p in doc["points"] if p["cross_track_m"] <= 0.03)
 
 
+def test_a_larger_phase_lag_cruises_slowly_on_less_energy_than_the_shipped_front():
+    """docs/tasks.md#the-phase-lag: lateral undulation at alpha 40 deg, omega 75 deg/s with
+    delta 70 deg (outside the shipped sweep, which keeps delta at 40) cruises at ~0.045 m/s for
+    ~15 J/m, about 0.7x the shipped front's J/m at that speed."""
+    p = measure_gait("lateral", 40.0, 75.0, delta_deg=70.0)
+    assert p.delta_deg == 70.0 and p.holds_path
+    assert p.speed_m_s == pytest.approx(0.0445, abs=0.003)
+    assert p.energy_per_m_j < 0.75 * best_energy_per_metre(p.speed_m_s, load_front(SHIPPED_SWEEP))
+
+
+def test_gait_for_speed_reads_only_the_gaits_of_the_asked_phase_lag():
+    """In a sweep over delta, the gait for a speed comes from the asked delta's own grid (the
+    env's, for SweepGaitLOS), not from a cheaper gait at another delta."""
+    points = [
+        GaitPoint("lateral", 20.0, 60.0, delta, speed, jpm, 0.01, False)
+        for delta, speed, jpm in ((40.0, 0.04, 20.0), (70.0, 0.04, 12.0))
+    ] + [
+        GaitPoint("lateral", 20.0, 90.0, delta, speed, jpm, 0.01, False)
+        for delta, speed, jpm in ((40.0, 0.06, 30.0), (70.0, 0.06, 18.0))
+    ]
+    assert gait_for_speed(0.05, points, "lateral") == pytest.approx((20.0, 75.0, 25.0))
+    assert gait_for_speed(0.05, points, "lateral", 70.0) == pytest.approx((20.0, 75.0, 15.0))
+    with pytest.raises(ValueError, match="delta 50 deg"):
+        gait_for_speed(0.05, points, "lateral", 50.0)
+
+
 @pytest.mark.parametrize(
     "argv",
     [
@@ -83,6 +109,7 @@ def test_quick_cli_writes_the_grid_the_front_and_the_plane(tmp_path):
         ["--omega-deg-s", "fast"],
         ["--gaits", "crawl"],
         ["--seconds", "0"],
+        ["--delta-deg", "40"],
     ],
 )
 def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
