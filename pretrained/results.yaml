@@ -20,6 +20,10 @@ runs:
     suite: randomized-current       # held-out random starts in 0.05-0.07 m/s cross currents
     baselines: [ilos, ../baselines/tuned/current/ilos-tuned.json]
     targets: ../configs/targets/snake_current.yaml
+  snake_current_residual_ppo:       # current track: PPO corrects tuned ILOS's phi_0 (same authority)
+    suite: randomized-current
+    baselines: [ilos, ../baselines/tuned/current/ilos-tuned.json]
+    targets: ../configs/targets/snake_current.yaml
   snake_gait_ppo:                   # gait modulation: PPO sets phi_0, omega, alpha to hold v*
     suite: gait-modulation          # held-out random starts at v* = 0.045, 0.100, 0.155 m/s
     baselines: [los-sweep]          # LOS on the gait sweep's cheapest gait for v*

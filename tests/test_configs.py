@@ -72,6 +72,41 @@ def test_pretrained_residual_on_tuned_los_converges_sooner_than_tuned_los(tmp_pa
     assert max(e["steady_state_mean_abs_cross_track_m"] for e in policy) < 0.02
 
 
+@pytest.mark.slow
+def test_pretrained_residual_on_tuned_ilos_converges_in_currents_faster_than_paper_ilos(
+    tmp_path,
+) -> None:
+    """The shipped residual on tuned ILOS, on the first held-out episode of each of the
+    ``randomized-current`` suite's ten start distributions (0.05-0.07 m/s cross currents, 120 s:
+    the steady window is the last 30 s, and an approach can take 40 s), converges in every one,
+    in under half paper ILOS's median time on the same starts (the current track's target; on
+    200 such episodes it is 0.34x), holds |p_y| below 0.02 m, and spends less energy per metre
+    than tuned ILOS, its base (0.91x on the 200)."""
+    import evaluate
+
+    root = CONFIGS[0].parent.parent
+    out = tmp_path / "report"
+    run = str(root / "pretrained/snake_current_residual_ppo")
+    gains = str(root / "baselines/tuned/current/ilos-tuned.json")
+    suite = ["--suite", "randomized-current"]
+    assert evaluate.main(["--run", run, *suite, "--gains", gains, "--out", str(out)]) == 0
+    assert evaluate.main(["--controller", "ilos", *suite, "--out", str(out / "paper")]) == 0
+    document = read_evaluation(out)
+    policy = episodes_of(document, "policy")
+    assert len(policy) == 10 and all(e["converged"] for e in policy)
+    median = controller_statistic(document, "policy", "convergence_time_s", "median")
+    paper = controller_statistic(
+        read_evaluation(out / "paper"), "ilos", "convergence_time_s", "median"
+    )
+    assert median < 0.5 * paper
+    assert max(e["steady_state_mean_abs_cross_track_m"] for e in policy) < 0.02
+    energy = {
+        name: controller_statistic(document, name, "energy_per_m_j", "mean")
+        for name in ("policy", "ilos-tuned")
+    }
+    assert energy["policy"] < energy["ilos-tuned"]
+
+
 def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> None:
     """The gait-modulation track's agent sets phi_0, omega and alpha over the gait sweep's grid
     ranges (docs/gait_sweep.json), and trains on commanded speeds that cover the gait suite's
