@@ -23,7 +23,7 @@ at a speed v, interpolating linearly between the front's gaits: the J/m of the b
 gait at v, what a policy that holds v is compared with.
 
     python -m baselines.gait_sweep [--quick] [--gaits lateral,eel] [--alpha-deg 15:45:5]
-        [--omega-deg-s 60:180:15] [--delta-deg 30:80:10] [--seconds 60] [--out DIR]
+        [--omega-deg-s 60:180:15] [--delta-deg 20:90:10] [--seconds 60] [--out DIR]
 
 writes ``DIR/gait_sweep.json`` (the grid, the front, its speed range and three commanded speeds
 spanning it) and ``DIR/gait_sweep.png`` (the plane). Both grid ranges default to the actuator
@@ -408,8 +408,12 @@ def main(argv: list[str] | None = None) -> int:
     seconds = args.seconds if args.seconds is not None else defaults.get("seconds", SECONDS)
     if not (math.isfinite(seconds) and 1.0 <= seconds <= 3600.0):
         parser.error(f"--seconds must be in [1, 3600] (got {seconds:g})")
-    deltas = grid(*args.delta_deg) if args.delta_deg else None
-    points = sweep(gaits, grid(*alpha), grid(*omega), seconds, deltas_deg=deltas)
+    alphas, omegas = grid(*alpha), grid(*omega)
+    points: list[GaitPoint] = []
+    for g in gaits:  # one family and delta at a time, with a progress line after each
+        for d in grid(*args.delta_deg) if args.delta_deg else [None]:
+            points += sweep((g,), alphas, omegas, seconds, deltas_deg=None if d is None else [d])
+            print(f"  {len(points)} gaits measured ({g}, delta {points[-1].delta_deg:g} deg)")
     settings = {
         "gaits": list(gaits),
         "alpha_deg": list(alpha),
