@@ -34,6 +34,9 @@ class _Strict(BaseModel):
 
 
 PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+# The checkout or installed tree this package sits in: shipped files (tuned gains) are read from
+# it when a relative path does not exist in the working directory.
+REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 
 
 class ExperimentConfig(_Strict):
@@ -82,7 +85,9 @@ class EnvConfig(_Strict):
     residual_gains: str | None = Field(
         None,
         description="a gains file of the residual's controller (evaluate.py --gains format, "
-        "e.g. baselines/tuned/current/ilos-tuned.json); None: the paper's gains",
+        "e.g. baselines/tuned/current/ilos-tuned.json); a relative path is read from the working "
+        "directory, else from the repository's root (shipped runs evaluate from anywhere); "
+        "None: the paper's gains",
     )
 
     @field_validator("id")
@@ -138,8 +143,11 @@ class EnvConfig(_Strict):
         base = baselines[self.residual]
         if self.residual_gains is None:
             return Residual(base.name, base.make_policy, self.residual_scale, base.stateful)
+        path = Path(self.residual_gains)
+        if not path.is_absolute() and not path.exists() and (REPOSITORY_ROOT / path).exists():
+            path = REPOSITORY_ROOT / path
         try:
-            controller, gains = read_gains(Path(self.residual_gains))
+            controller, gains = read_gains(path)
         except ValueError as exc:
             raise ValueError(f"residual_gains: {exc}") from None
         if controller != self.residual:

@@ -87,6 +87,18 @@ def test_residual_gains_must_be_a_gains_file_of_the_residuals_controller(gains, 
         _config(residual="ilos", residual_gains=gains)
 
 
+def test_shipped_residual_gains_are_found_from_another_working_directory(tmp_path, monkeypatch):
+    """A shipped run's relative gains path (baselines/tuned/...) is read from the repository
+    when the working directory has no such file: pretrained residuals evaluate from anywhere."""
+    monkeypatch.chdir(tmp_path)
+    base = _config(
+        residual="ilos", residual_gains="baselines/tuned/current/ilos-tuned.json"
+    ).env.residual_base()
+    assert "ilos-tuned.json" in base.controller
+    with pytest.raises(ValueError, match="residual_gains: missing.json: no such file"):
+        _config(residual="ilos", residual_gains="missing.json")
+
+
 def test_integral_los_forgets_the_integral_of_the_rows_whose_episodes_ended():
     env = gym.make("SnakePathFollowing-v0", scenario="lateral-toward-1.9")
     obs, _ = env.reset(seed=0)
