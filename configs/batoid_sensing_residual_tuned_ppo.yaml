@@ -3,7 +3,8 @@
 # base the LQR of baselines/tuned/sensing/lqr-tuned.json (design speed 0.22 m/s instead of the
 # thesis's 0.15; docs/controllers.md#batoid-under-sensing-lqr) on the EKF's estimate:
 #   action = clip(LQR_tuned(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
-# The gains file's path is relative to the repository root: train and evaluate from there.
+# The gains file's path is relative to the repository root (read from there when the working
+# directory has no such file).
 # STATUS (seeds 0-4, evaluated and aggregated as batoid_sensing_residual_ppo.yaml; against the
 # tuned LQR with configs/targets/batoid_sensing_tuned.yaml): mean over seeds [95 % t interval]
 #   x tuned LQR's:  overshoot 0.35 [0.27, 0.44] (courses), 0.44 [0.40, 0.48] (random): met;
