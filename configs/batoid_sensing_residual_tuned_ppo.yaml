@@ -13,8 +13,9 @@
 #   x thesis LQR's: overshoot 0.53 [0.40, 0.66], 0.51 [0.47, 0.56]: not resolved; energy 0.62,
 #                   0.61: met; time 0.63, 0.56: met
 #   completed 296 of 300 and 98 of 100 (missed: 6 corridor exits); line 0.24 m (missed)
-# Training: 1M steps, 635-1,337 s with three or four runs sharing 2 cores (the PPO residual's
-# env and budget: 370-430 s with at most two runs).
+# Training: 1M steps, 396 s alone on 2 cores (seed 0 retrained at the current code; it does not
+# reproduce the shipped weights, docs/sensing.md#a-residual-on-tuned-lqr), 635-1,337 s with three
+# or four runs sharing them.
 experiment:
   name: batoid_sensing_residual_tuned_ppo
   seed: 0
