@@ -151,16 +151,15 @@ def sweep(
     omegas_deg_s: list[float] | None = None,
     seconds: float = SECONDS,
     env_kwargs: dict[str, Any] | None = None,
-    deltas_deg: list[float] | None = None,
+    delta_deg: float | None = None,
 ) -> list[GaitPoint]:
-    """:func:`measure_gait` over every family x delta x alpha x omega (``deltas_deg`` None:
-    each family's reference delta only)."""
+    """:func:`measure_gait` over every family x alpha x omega, at phase lag ``delta_deg``
+    (None: each family's reference)."""
     alphas_deg = alphas_deg or grid(*ALPHA_DEG)
     omegas_deg_s = omegas_deg_s or grid(*OMEGA_DEG_S)
     return [
-        measure_gait(g, a, w, seconds, env_kwargs, d)
+        measure_gait(g, a, w, seconds, env_kwargs, delta_deg)
         for g in gaits
-        for d in (deltas_deg or [None])
         for a in alphas_deg
         for w in omegas_deg_s
     ]
@@ -412,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
     points: list[GaitPoint] = []
     for g in gaits:  # one family and delta at a time, with a progress line after each
         for d in grid(*args.delta_deg) if args.delta_deg else [None]:
-            points += sweep((g,), alphas, omegas, seconds, deltas_deg=None if d is None else [d])
+            points += sweep((g,), alphas, omegas, seconds, delta_deg=d)
             print(f"  {len(points)} gaits measured ({g}, delta {points[-1].delta_deg:g} deg)")
     settings = {
         "gaits": list(gaits),
