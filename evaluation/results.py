@@ -527,6 +527,7 @@ def main(argv: list[str] | None = None) -> int:
     page = "# Results\n\n" + body(args.markdown.parent)
     args.markdown.write_text(page)
     store(args.markdown.with_suffix(".json"), {e.name: o for e, o in sections})
+    readme = args.readme.read_text()  # again: the evaluations take minutes, and it may be edited
     args.readme.write_text(
         replace_between_markers(readme, body(args.readme.parent), str(args.readme))
     )
