@@ -226,6 +226,7 @@ def plot(
     doc: dict[str, Any],
     path: str | Path,
     others: dict[str, list[tuple[float, float]]] | None = None,
+    title: str = "Sinusoidal gaits with LOS steering (on the path, steady state)",
 ) -> None:
     """The energy-per-metre vs speed plane: every gait, the front, the commanded speeds, and
     ``others``: label -> (speed [m/s], J/m) points to compare (e.g. a policy's per speed)."""
@@ -270,7 +271,7 @@ def plot(
     ax.set_yscale("log")
     ax.set_xlabel("steady along-path speed [m/s]")
     ax.set_ylabel("steady energy per metre [J/m]")
-    ax.set_title("Sinusoidal gaits with LOS steering (on the path, steady state)")
+    ax.set_title(title)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
