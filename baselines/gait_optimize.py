@@ -104,9 +104,9 @@ def measure_waves(
     b = len(omegas)
     sim = SnakeSimulator(params, batch_size=b)
     sim.reset()
-    sim.amplitude[:] = amplitudes
-    sim.phase_lag[:] = np.concatenate([np.zeros((b, 1)), np.cumsum(lags, axis=1)], axis=1)
-    sim.omega[:] = omegas
+    sim.set_amplitude(amplitudes)
+    sim.set_phase_lag(np.concatenate([np.zeros((b, 1)), np.cumsum(lags, axis=1)], axis=1))
+    sim.set_omega(omegas)
     phi0_max = math.radians(config.phi0_max_deg)
     steps = int(round(seconds / config.control_period))
     times = config.control_period * np.arange(1, steps + 1)

@@ -185,6 +185,11 @@ class SnakeSimulator:
         lags stay)."""
         self.amplitude[:] = amplitude
 
+    def set_phase_lag(self, phase_lag: np.ndarray) -> None:
+        """Per-joint phase lags of the pattern, (B, n-1) [rad] (RAM (17): (i - 1) delta; any
+        profile, e.g. the free travelling waves of baselines/gait_optimize.py)."""
+        self.phase_lag[:] = phase_lag
+
     def clear_non_finite(self, mask: np.ndarray) -> None:
         """Non-finite state entries of the masked robots set to 0 (see :class:`Simulator`)."""
         self.y[mask] = np.nan_to_num(self.y[mask], nan=0.0, posinf=0.0, neginf=0.0)
