@@ -20,7 +20,7 @@ front, the gait track's energy reference. Bounds: A_i in [0, 45] deg (the larges
 the gait policy can command, ``alpha_range_deg`` of ``configs/snake_gait_ppo.yaml``),
 delta_i in [0, 150] deg, omega in the policy's 60-180 deg/s.
 
-    python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 60]
+    python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 150]
         [--population 10] [--seed 0] [--out DIR]
 
 writes ``DIR/gait_optimize.json`` (per speed: the best wave, its speed, J/m and steady abs(p_y),
@@ -162,7 +162,7 @@ def cost(measured: dict[str, np.ndarray], speed: float, tolerance: float) -> np.
 
 def optimize(
     speed: float,
-    generations: int = 60,
+    generations: int = 150,
     population: int = 10,
     seed: int = 0,
     tolerance: float = SPEED_TOLERANCE,
@@ -252,7 +252,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--speeds", type=_speeds_arg, default=list(SPEEDS), help="commanded speeds [m/s]"
     )
-    parser.add_argument("--generations", type=int, default=60, help="DE generations (60)")
+    parser.add_argument("--generations", type=int, default=150, help="DE generations (150)")
     parser.add_argument(
         "--population", type=int, default=10, help="DE population per parameter (10)"
     )
