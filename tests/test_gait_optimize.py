@@ -96,3 +96,14 @@ def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
     with pytest.raises(SystemExit) as exit_:
         main([*argv, "--out", str(tmp_path)])
     assert exit_.value.code == 2
+
+
+def test_cli_writes_the_waves_and_the_plane(tmp_path, capsys):
+    argv = ["--speeds", "0.1", "--generations", "1", "--population", "2", "--seconds", "10"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "gait_optimize.json").read_text())
+    (r,) = doc["results"]
+    assert r["commanded_speed_m_s"] == 0.1 and doc["settings"]["generations"] == 1
+    assert set(r["front_energy_per_m_j"]) == {"delta 40 deg", "every delta"}
+    assert (tmp_path / "gait_optimize.png").stat().st_size > 10_000
+    assert "x the front (every delta)" in capsys.readouterr().out
