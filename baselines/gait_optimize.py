@@ -49,7 +49,7 @@ from baselines.gait_sweep import (
     load_front,
     plot,
 )
-from baselines.los import HEADING_GAIN, LOOK_AHEAD_DISTANCE
+from baselines.los import los_joint_offset
 from envs.common.metrics import (
     steady_state_along_path_speed,
     steady_state_cross_track,
@@ -113,9 +113,8 @@ def measure_waves(
     along, cross, energy = (np.empty((steps, b)) for _ in range(3))
     finite = np.ones(b, dtype=bool)
     for k in range(steps):
-        heading_ref = -np.arctan(sim.position[:, 1] / LOOK_AHEAD_DISTANCE)  # RAM (18)
-        phi0 = np.clip(HEADING_GAIN * (sim.heading - heading_ref), -phi0_max, phi0_max)
-        sim.set_joint_offset(phi0[:, None])  # RAM (19)
+        phi0 = los_joint_offset(sim.position[:, 1], sim.heading, phi0_max)
+        sim.set_joint_offset(phi0[:, None])
         sim.advance(config.control_period)
         finite &= sim.is_finite()
         sim.clear_non_finite(~finite)

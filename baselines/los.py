@@ -36,6 +36,21 @@ HEADING_GAIN = 0.5  # k_theta in RAM (19) [-]
 INTEGRAL_GAIN = 0.1  # sigma of integral LOS [-]
 
 
+def los_joint_offset(
+    cross_track: np.ndarray,
+    heading_error: np.ndarray,
+    max_joint_offset: float,
+    look_ahead_distance: float = LOOK_AHEAD_DISTANCE,
+    heading_gain: float = HEADING_GAIN,
+) -> np.ndarray:
+    """RAM (18)-(19): the joint offset phi_0 [rad] that steers toward the LOS heading
+    -arctan(p_y / Delta), saturated at +-``max_joint_offset``; ``cross_track`` is p_y (for
+    integral LOS, p_y + sigma y_int), ``heading_error`` theta_bar - path angle [rad]."""
+    heading_ref = -np.arctan(cross_track / look_ahead_distance)
+    phi0 = heading_gain * (heading_error - heading_ref)
+    return np.clip(phi0, -max_joint_offset, max_joint_offset)
+
+
 class LOSPolicy:
     """(Integral) LOS guidance + joint-offset steering, acting through the env's gait actions."""
 
@@ -99,16 +114,13 @@ class LOSPolicy:
         heading_error = self.layout.value(obs, "heading_error")  # theta_bar - path angle
         delta = self.look_ahead_distance
         shifted = cross_track + self.integral_gain * self.y_int
-        heading_ref = -np.arctan(shifted / delta)  # RAM (18)
+        phi0 = los_joint_offset(
+            shifted, heading_error, self.max_joint_offset, delta, self.heading_gain
+        )
         if self.integral:
             self.y_int = self.y_int + self.control_period * delta * cross_track / (
                 shifted**2 + delta**2
             )
-        phi0 = np.clip(
-            self.heading_gain * (heading_error - heading_ref),
-            -self.max_joint_offset,
-            self.max_joint_offset,
-        )
         action = np.tile(self.nominal_action, (obs.shape[0], 1))  # RAM (19) ^ saturated
         if self.action_mode == "gait":
             action[:, 0] = phi0 / self.phi0_max
