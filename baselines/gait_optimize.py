@@ -67,6 +67,7 @@ AMPLITUDE_DEG = (0.0, 45.0)
 LAG_DEG = (0.0, 150.0)
 OMEGA_DEG_S = (60.0, 180.0)
 SPEED_TOLERANCE = 0.01  # a wave counts as swimming at v* within 1 %
+SPEED_MISS_PRICE = 20.0  # a wave's J/m is raised by this x its speed miss beyond the tolerance
 INFEASIBLE = 1e6  # the cost of a wave that diverges or leaves the path [J/m]
 
 
@@ -154,7 +155,7 @@ def cost(measured: dict[str, np.ndarray], speed: float, tolerance: float) -> np.
     """J/m, raised in proportion to a speed miss beyond ``tolerance``; INFEASIBLE for a wave
     that diverges, leaves the path or makes no progress."""
     miss = np.maximum(np.abs(measured["speed"] / speed - 1.0) - tolerance, 0.0)
-    value = measured["energy_per_m"] * (1.0 + 20.0 * miss)
+    value = measured["energy_per_m"] * (1.0 + SPEED_MISS_PRICE * miss)
     bad = measured["diverged"] | (measured["cross_track"] > MAX_CROSS_TRACK)
     return np.where(bad | ~np.isfinite(value), INFEASIBLE, value)
 
@@ -180,7 +181,7 @@ def optimize(
 
     def objective(x: np.ndarray) -> np.ndarray:
         nonlocal evaluations
-        evaluations += x.shape[1] if x.ndim == 2 else 1
+        evaluations += x.shape[1]  # vectorized: x is (parameters, waves)
         return cost(measure_waves(*_split(x, n_joints), seconds), speed, tolerance)
 
     def report(intermediate_result) -> None:
