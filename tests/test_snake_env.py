@@ -478,3 +478,47 @@ def test_modulate_amplitude_sets_alpha_of_the_gait_envelope():
             env.unwrapped.task.sim.amplitude[0], np.radians(alpha_deg) * profile
         )
         assert info["omega"] == pytest.approx(np.radians(120.0))
+
+
+def test_modulate_wave_sets_the_lag_and_the_tapers_of_the_wave():
+    """The three wave actions after alpha: delta mid + a * half of ``delta_range_deg``, and
+    linear tapers tail (-) to head (+) of the amplitudes (within 0 and alpha_range's top) and
+    of the lags; the nominal action keeps the base gait's pattern."""
+    env = SnakePathFollowingEnv(
+        modulate_frequency=True, modulate_amplitude=True, modulate_wave=True
+    )
+    assert env.action_space.shape == (6,)
+    task = env.unwrapped.task
+    nominal = task.nominal_action()
+    env.reset(seed=0)
+    gait = task.gait
+    env.step(nominal)
+    np.testing.assert_allclose(task.sim.amplitude[0], gait.amplitudes(9))
+    np.testing.assert_allclose(task.sim.phase_lag[0], gait.phase_lags(9), atol=1e-12)
+    action = nominal.copy()
+    action[2:] = (0.0, 0.5, 1.0, -0.5)  # alpha 30, delta 72.5, amplitude taper 15, lag -15
+    info = env.step(action)[4]
+    assert info["delta"] == pytest.approx(np.radians(72.5))
+    assert info["amplitude_taper"] == pytest.approx(np.radians(15.0))
+    assert info["lag_taper"] == pytest.approx(np.radians(-15.0))
+    s_joint, s_pair = np.linspace(-1, 1, 8), np.linspace(-1, 1, 7)
+    np.testing.assert_allclose(
+        np.degrees(task.sim.amplitude[0]), np.clip(30.0 + 15.0 * s_joint, 0.0, 45.0)
+    )
+    lags = np.diff(np.degrees(task.sim.phase_lag[0]))
+    np.testing.assert_allclose(lags, 72.5 - 15.0 * s_pair)
+    assert task.sim.phase_lag[0, 0] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"modulate_wave": 1}, "modulate_wave must be true or false"),
+        ({"modulate_wave": True, "delta_range_deg": (50.0, 90.0)}, "delta_range_deg does not"),
+        ({"modulate_wave": True, "physics": "mujoco"}, "modulate_wave needs physics='analytic'"),
+        ({"lag_taper_max_deg": -1.0}, "lag_taper_max_deg"),
+    ],
+)
+def test_modulate_wave_rejects_bad_arguments(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        SnakePathFollowingEnv(**kwargs)

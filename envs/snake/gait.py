@@ -103,3 +103,25 @@ class Gait:
         """phi*(t), shape (..., n-1): RAM (17) evaluated at times ``t``."""
         t = np.asarray(t, dtype=float)[..., None]
         return self.amplitudes(n) * np.sin(self.omega * t + self.phase_lags(n)) + self.phi0
+
+
+def tapered_wave(
+    amplitudes: np.ndarray,
+    delta: np.ndarray,
+    amplitude_taper: np.ndarray,
+    lag_taper: np.ndarray,
+    amplitude_top: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A travelling wave with linear tapers, tail to head (docs/tasks.md#learned-wave-shapes).
+
+    ``amplitudes`` (B, n-1) is the envelope alpha g(i, n) [rad]; ``delta``, ``amplitude_taper``
+    and ``lag_taper`` (B,) [rad] are the mean lag and the tapers' values at the head joint
+    (pair). Returns the joints' amplitudes alpha g(i, n) + amplitude_taper s_i within
+    [0, ``amplitude_top``] and the pairs' lags delta + lag_taper s'_i >= 0, s and s' running
+    from -1 at the tail to +1 at the head: RAM (17) is the wave without tapers.
+    """
+    joints = np.linspace(-1.0, 1.0, amplitudes.shape[1])
+    pairs = np.linspace(-1.0, 1.0, amplitudes.shape[1] - 1)
+    shaped = np.clip(amplitudes + amplitude_taper[:, None] * joints, 0.0, amplitude_top)
+    lags = np.maximum(delta[:, None] + lag_taper[:, None] * pairs, 0.0)
+    return shaped, lags

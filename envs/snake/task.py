@@ -25,7 +25,7 @@ from envs.common.task import (
     integrate_cross_track,
 )
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
-from envs.snake.gait import REFERENCE_GAITS, Gait, amplitude_profile
+from envs.snake.gait import REFERENCE_GAITS, Gait, amplitude_profile, tapered_wave
 from envs.snake.params import PRESET_FOR_GAIT, PRESETS, SnakeParams
 from envs.snake.randomization import (
     MAX_SPREAD,
@@ -43,6 +43,7 @@ VELOCITY_SCALE = 0.2  # [m/s]
 CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
 
 ACTION_MODES = ("gait", "joint")
+WAVE_ACTIONS = 3  # with modulate_wave: delta, amplitude taper, lag taper
 JOINT_MODES = tuple(DEFAULT_INTEGRATOR)
 PHYSICS = ("analytic", "mujoco")
 # Bounds of the time arguments: a control period beyond a second is no longer closed-loop
@@ -82,6 +83,14 @@ class SnakeTaskConfig:
     omega_range_deg_s: tuple[float, float] = (60.0, 180.0)
     modulate_amplitude: bool = False
     alpha_range_deg: tuple[float, float] = (15.0, 45.0)
+    # The wave's shape (docs/tasks.md#learned-wave-shapes): three more actions, the phase lag
+    # delta (within delta_range_deg) and linear tapers, tail to head, of the amplitudes
+    # (+-amplitude_taper_max_deg at the end joints, each amplitude within 0 and
+    # alpha_range_deg's top) and of the lags (+-lag_taper_max_deg at the end pairs).
+    modulate_wave: bool = False
+    delta_range_deg: tuple[float, float] = (20.0, 90.0)
+    amplitude_taper_max_deg: float = 15.0
+    lag_taper_max_deg: float = 30.0
     phi0_max_deg: float = 30.0
     joint_offset_max_deg: float = 30.0
     control_period: float = 0.1  # [s] per env step
@@ -152,7 +161,7 @@ class SnakeTaskConfig:
                 get_scenario(self.scenario)
             except ValueError as err:
                 raise ValueError(f"scenario: {err}") from None
-        for name in ("modulate_frequency", "modulate_amplitude"):
+        for name in ("modulate_frequency", "modulate_amplitude", "modulate_wave"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false (got {getattr(self, name)!r})")
         check_number("alpha_deg", self.alpha_deg, 0.0, 90.0, optional=True)
@@ -172,6 +181,12 @@ class SnakeTaskConfig:
         check_range("omega_range_deg_s", self.omega_range_deg_s, 0.0, strict=True)
         check_range("alpha_range_deg", self.alpha_range_deg, 0.0, strict=True)
         check_number("alpha_range_deg", self.alpha_range_deg[1], 0.0, 90.0)
+        check_range("delta_range_deg", self.delta_range_deg, 0.0, strict=True)
+        check_number("delta_range_deg", self.delta_range_deg[1], 0.0, 180.0)
+        check_number("amplitude_taper_max_deg", self.amplitude_taper_max_deg, 0.0, 45.0)
+        check_number("lag_taper_max_deg", self.lag_taper_max_deg, 0.0, 90.0)
+        if self.modulate_wave and self.physics == "mujoco":
+            raise ValueError("modulate_wave needs physics='analytic'")
         if self.commanded_speed_range is not None:
             check_range("commanded_speed_range", self.commanded_speed_range, 0.0, strict=True)
             check_number("commanded_speed_range", self.commanded_speed_range[1], 0.0, MAX_SPEED)
@@ -484,7 +499,7 @@ def action_mirror(config: SnakeTaskConfig) -> tuple[int, ...]:
     the joint offsets) change sign, omega and alpha do not."""
     offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
     gait = int(config.modulate_frequency) + int(config.modulate_amplitude)
-    return (-1,) * offsets + (1,) * gait
+    return (-1,) * offsets + (1,) * (gait + WAVE_ACTIONS * config.modulate_wave)
 
 
 def gait_action_indices(config: SnakeTaskConfig) -> tuple[int | None, int | None]:
@@ -493,6 +508,15 @@ def gait_action_indices(config: SnakeTaskConfig) -> tuple[int | None, int | None
     omega = offsets if config.modulate_frequency else None
     alpha = offsets + int(config.modulate_frequency) if config.modulate_amplitude else None
     return omega, alpha
+
+
+def wave_action_index(config: SnakeTaskConfig) -> int | None:
+    """Index of the first of the WAVE_ACTIONS (delta, amplitude taper, lag taper), after
+    omega and alpha; None without ``modulate_wave``."""
+    if not config.modulate_wave:
+        return None
+    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    return offsets + int(config.modulate_frequency) + int(config.modulate_amplitude)
 
 
 def _normalized(value: float, bounds_deg: tuple[float, float]) -> float:
@@ -505,15 +529,16 @@ def _normalized(value: float, bounds_deg: tuple[float, float]) -> float:
 def nominal_action(config: SnakeTaskConfig) -> np.ndarray:
     """The action that keeps ``config``'s base gait unchanged (zero offsets, nominal omega and
     alpha)."""
-    n = config.snake_params().n
-    dim = (1 if config.action_mode == "gait" else n - 1) + int(config.modulate_frequency)
-    action = np.zeros(dim + int(config.modulate_amplitude))
+    action = np.zeros(len(action_mirror(config)))
     omega, alpha = gait_action_indices(config)
+    wave = wave_action_index(config)
     gait = config.base_gait()
     if omega is not None:
         action[omega] = _normalized(gait.omega, config.omega_range_deg_s)
     if alpha is not None:
         action[alpha] = _normalized(gait.alpha, config.alpha_range_deg)
+    if wave is not None:  # the gait's lag, no tapers
+        action[wave] = _normalized(gait.delta, config.delta_range_deg)
     return action
 
 
@@ -549,6 +574,15 @@ class SnakePathTask(PathTask):
         if config.modulate_amplitude and not lo <= self.gait.alpha <= hi:
             raise ValueError("alpha_range_deg does not contain the gait's alpha")
         self._omega_index, self._alpha_index = gait_action_indices(config)
+        self._wave_index = wave_action_index(config)
+        if self._wave_index is not None:
+            lo, hi = (math.radians(d) for d in config.delta_range_deg)
+            if not lo <= self.gait.delta <= hi:
+                raise ValueError("delta_range_deg does not contain the gait's delta")
+            self.delta_mid, self.delta_half = 0.5 * (hi + lo), 0.5 * (hi - lo)
+            self.amplitude_top = math.radians(config.alpha_range_deg[1])
+            self.taper_max = np.radians([config.amplitude_taper_max_deg, config.lag_taper_max_deg])
+            self.wave = np.zeros((num_envs, WAVE_ACTIONS))  # delta, tapers [rad]
         self._profile = amplitude_profile(self.gait.kind, n)  # g(i, n) of RAM (17)
         self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
@@ -645,6 +679,22 @@ class SnakePathTask(PathTask):
         if self._alpha_index is not None:  # alpha g(i, n) of RAM (17)
             self.alpha[:] = self.alpha_mid + actions[:, self._alpha_index] * self.alpha_half
             self.sim.set_amplitude(self.alpha[:, None] * self._profile)
+        if self._wave_index is not None:
+            self._apply_wave(actions[:, self._wave_index : self._wave_index + WAVE_ACTIONS])
+
+    def _apply_wave(self, actions: np.ndarray) -> None:
+        """The wave's shape (:func:`envs.snake.gait.tapered_wave`): the lag delta and the
+        tapers of the amplitudes alpha g(i, n) and of the lags, accumulated into the joints'
+        phases psi_1 = 0, psi_(i+1) = psi_i + delta_i."""
+        self.wave[:, 0] = self.delta_mid + actions[:, 0] * self.delta_half
+        self.wave[:, 1:] = actions[:, 1:] * self.taper_max
+        amplitudes, lags = tapered_wave(
+            self.alpha[:, None] * self._profile, *self.wave.T, self.amplitude_top
+        )
+        self.sim.set_amplitude(amplitudes)
+        phases = np.zeros_like(amplitudes)
+        np.cumsum(lags, axis=1, out=phases[:, 1:])
+        self.sim.set_phase_lag(phases)
 
     def course_update(self) -> np.ndarray:
         """With a commanded speed: the filtered along-path speed, an exponential moving
@@ -749,6 +799,9 @@ class SnakePathTask(PathTask):
         columns = {"joint_offset": offset, "omega": self.sim.omega}
         if self.config.modulate_amplitude:
             columns["alpha"] = self.alpha
+        if self._wave_index is not None:
+            for k, name in enumerate(("delta", "amplitude_taper", "lag_taper")):
+                columns[name] = self.wave[:, k]
         if self.speed_commanded:
             columns["commanded_speed"] = self.commanded_speed
             columns["filtered_path_speed"] = self.filtered_speed
