@@ -20,12 +20,18 @@ front, the gait track's energy reference. Bounds: A_i in [0, 45] deg (the larges
 the gait policy can command, ``alpha_range_deg`` of ``configs/snake_gait_ppo.yaml``),
 delta_i in [0, 150] deg, omega in the policy's 60-180 deg/s.
 
-    python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 150]
-        [--population 10] [--seed 0] [--out DIR]
+``--family tapered`` searches instead the waves the wave track's policy can hold (the
+``modulate_wave`` actions of the env, :func:`envs.snake.gait.tapered_wave`): alpha, a linear
+amplitude taper, delta, a linear lag taper and omega within the env's default ranges
+(docs/tasks.md#learned-wave-shapes).
 
-writes ``DIR/gait_optimize.json`` (per speed: the best wave, its speed, J/m and steady abs(p_y),
-and the J/m of the sweeps' fronts at that speed) and ``DIR/gait_optimize.png`` (the waves on the
-every-delta sweep's plane), and prints a progress line per generation.
+    python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 150]
+        [--population 10] [--seed 0] [--family free|tapered] [--out DIR]
+
+writes ``DIR/gait_optimize.json`` (``gait_optimize_tapered.json`` for the tapered family; per
+speed: the best wave, its speed, J/m and steady abs(p_y), and the J/m of the sweeps' fronts at
+that speed) and ``DIR/gait_optimize.png`` (the waves on the every-delta sweep's plane), and
+prints a progress line per generation.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
@@ -55,13 +62,16 @@ from envs.common.metrics import (
     steady_state_cross_track,
     steady_state_energy_per_metre,
 )
+from envs.snake.gait import tapered_wave
 from envs.snake.params import SnakeParams
 from envs.snake.simulator import SnakeSimulator
 from envs.snake.task import SnakeTaskConfig
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 SHIPPED_WAVES = DOCS / "gait_optimize.json"
+SHIPPED_TAPERED_WAVES = DOCS / "gait_optimize_tapered.json"
 FRONTS = {"delta 40 deg": DOCS / "gait_sweep.json", "every delta": DOCS / "gait_sweep_delta.json"}
+FAMILIES = ("free", "tapered")
 SPEEDS = (0.045, 0.100, 0.155)  # [m/s]: the gait track's commanded speeds
 AMPLITUDE_DEG = (0.0, 45.0)
 LAG_DEG = (0.0, 150.0)
@@ -129,7 +139,76 @@ def measure_waves(
     return {"speed": speed, "energy_per_m": jpm, "cross_track": off, "diverged": ~finite}
 
 
-def sinusoidal_start(speed: float, n_joints: int) -> np.ndarray | None:
+@dataclass(frozen=True)
+class WaveFamily:
+    """A family of travelling waves, spanned by a decision vector in degrees (and deg/s)."""
+
+    name: str
+    bounds: list[tuple[float, float]]
+    # Decision vectors (S, B) in degrees -> amplitudes, lags [rad] and omegas [rad/s].
+    waves: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    # The decision vector of a sinusoidal gait (alpha, delta, omega in degrees).
+    sinusoidal: Callable[[float, float, float], list[float]]
+
+
+def _free_family(n_joints: int) -> WaveFamily:
+    """A_1 ... A_(n-1), delta_1 ... delta_(n-2), omega: any envelope and lag profile."""
+
+    def waves(x):
+        x = np.radians(np.atleast_2d(x.T))
+        return x[:, :n_joints], x[:, n_joints : 2 * n_joints - 1], x[:, -1]
+
+    return WaveFamily(
+        "free",
+        [AMPLITUDE_DEG] * n_joints + [LAG_DEG] * (n_joints - 1) + [OMEGA_DEG_S],
+        waves,
+        lambda alpha, delta, omega: [alpha] * n_joints + [delta] * (n_joints - 1) + [omega],
+    )
+
+
+def _tapered_family(n_joints: int, config: SnakeTaskConfig) -> WaveFamily:
+    """alpha, amplitude taper, delta, lag taper, omega within the ranges of ``config``'s
+    wave actions (``modulate_wave``, :func:`envs.snake.gait.tapered_wave`): the waves a
+    policy of the wave track can hold."""
+    a_max, l_max = config.amplitude_taper_max_deg, config.lag_taper_max_deg
+
+    def waves(x):
+        alpha, a_taper, delta, l_taper, omega = np.radians(np.atleast_2d(x))
+        amplitudes, lags = tapered_wave(
+            np.repeat(alpha[:, None], n_joints, axis=1),
+            delta,
+            a_taper,
+            l_taper,
+            math.radians(config.alpha_range_deg[1]),
+        )
+        return amplitudes, lags, omega
+
+    return WaveFamily(
+        "tapered",
+        [
+            tuple(config.alpha_range_deg),
+            (-a_max, a_max),
+            tuple(config.delta_range_deg),
+            (-l_max, l_max),
+            tuple(config.omega_range_deg_s),
+        ],
+        waves,
+        lambda alpha, delta, omega: [alpha, 0.0, delta, 0.0, omega],
+    )
+
+
+def wave_family(name: str) -> WaveFamily:
+    """The family ``name`` (one of FAMILIES) for the env's robot and default ranges."""
+    config = SnakeTaskConfig()
+    n_joints = config.snake_params().n - 1
+    if name == "free":
+        return _free_family(n_joints)
+    if name == "tapered":
+        return _tapered_family(n_joints, config)
+    raise ValueError(f"family must be one of {FAMILIES} (got {name!r})")
+
+
+def sinusoidal_start(speed: float, family: WaveFamily) -> np.ndarray | None:
     """The decision vector of the every-delta sweep's lateral front gait nearest in speed to
     ``speed`` (a uniform wave: A_i = alpha, delta_i = delta), so that the search starts from
     the best sinusoidal gait; None without the sweep's file."""
@@ -140,15 +219,7 @@ def sinusoidal_start(speed: float, n_joints: int) -> np.ndarray | None:
     if not rows:
         return None
     r = min(rows, key=lambda r: abs(r["speed_m_s"] - speed))
-    return np.array(
-        [r["alpha_deg"]] * n_joints + [r["delta_deg"]] * (n_joints - 1) + [r["omega_deg_s"]]
-    )
-
-
-def _split(x: np.ndarray, n_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Decision vectors (S, B) in degrees -> amplitudes, lags [rad] and omegas [rad/s]."""
-    x = np.radians(np.atleast_2d(x.T))
-    return x[:, :n_joints], x[:, n_joints : 2 * n_joints - 1], x[:, -1]
+    return np.array(family.sinusoidal(r["alpha_deg"], r["delta_deg"], r["omega_deg_s"]))
 
 
 def cost(measured: dict[str, np.ndarray], speed: float, tolerance: float) -> np.ndarray:
@@ -162,6 +233,7 @@ def cost(measured: dict[str, np.ndarray], speed: float, tolerance: float) -> np.
 
 def optimize(
     speed: float,
+    family: str = "free",
     generations: int = 150,
     population: int = 10,
     seed: int = 0,
@@ -173,16 +245,15 @@ def optimize(
     the best sinusoidal gait (:func:`sinusoidal_start`); ``progress`` takes a line per
     generation (default: printed at once)."""
     progress = progress or partial(print, flush=True)
-    n_joints = SnakeTaskConfig().snake_params().n - 1
-    bounds = [AMPLITUDE_DEG] * n_joints + [LAG_DEG] * (n_joints - 1) + [OMEGA_DEG_S]
+    waves = wave_family(family)
     evaluations = 0
     started = time.perf_counter()
-    start = sinusoidal_start(speed, n_joints)
+    start = sinusoidal_start(speed, waves)
 
     def objective(x: np.ndarray) -> np.ndarray:
         nonlocal evaluations
         evaluations += x.shape[1]  # vectorized: x is (parameters, waves)
-        return cost(measure_waves(*_split(x, n_joints), seconds), speed, tolerance)
+        return cost(measure_waves(*waves.waves(x), seconds), speed, tolerance)
 
     def report(intermediate_result) -> None:
         progress(
@@ -192,7 +263,7 @@ def optimize(
 
     result = differential_evolution(
         objective,
-        bounds,
+        waves.bounds,
         maxiter=generations,
         popsize=population,
         rng=seed,
@@ -203,7 +274,7 @@ def optimize(
         tol=0.0,
         x0=start,
     )
-    amplitudes, lags, omegas = _split(result.x[:, None], n_joints)
+    amplitudes, lags, omegas = waves.waves(result.x[:, None])
     best = measure_waves(amplitudes, lags, omegas, seconds)
     fronts = {}
     for name, path in FRONTS.items():
@@ -213,9 +284,9 @@ def optimize(
             continue
     return WaveResult(
         speed,
-        [round(float(v), 3) for v in result.x[:n_joints]],
-        [round(float(v), 3) for v in result.x[n_joints:-1]],
-        round(float(result.x[-1]), 3),
+        [round(float(v), 3) for v in np.degrees(amplitudes[0])],
+        [round(float(v), 3) for v in np.degrees(lags[0])],
+        round(float(np.degrees(omegas[0])), 3),
         float(best["speed"][0]),
         float(best["energy_per_m"][0]),
         float(best["cross_track"][0]),
@@ -224,14 +295,14 @@ def optimize(
     )
 
 
-def plot_waves(results: list[dict], path: str | Path) -> None:
+def plot_waves(results: list[dict], path: str | Path, family: str = "free") -> None:
     """The every-delta sweep's plane (its gaits and front) with the waves of ``results``
-    (dicts of :class:`WaveResult`) and their commanded speeds on it."""
+    (dicts of :class:`WaveResult`, of ``family``) and their commanded speeds on it."""
     sweep = json.loads(FRONTS["every delta"].read_text())
     sweep["commanded_speeds_m_s"] = [r["commanded_speed_m_s"] for r in results]
     waves = [(r["speed_m_s"], r["energy_per_m_j"]) for r in results]
-    title = "Sinusoidal gaits over every delta and free travelling waves, LOS steering"
-    plot(sweep, path, {"travelling waves (baselines/gait_optimize.py)": waves}, title)
+    title = f"Sinusoidal gaits over every delta and {family} travelling waves, LOS steering"
+    plot(sweep, path, {f"{family} waves (baselines/gait_optimize.py)": waves}, title)
 
 
 def _speeds_arg(text: str) -> list[float]:
@@ -257,6 +328,12 @@ def main(argv: list[str] | None = None) -> int:
         "--population", type=int, default=10, help="DE population per parameter (10)"
     )
     parser.add_argument("--seed", type=int, default=0, help="DE seed (0)")
+    parser.add_argument(
+        "--family",
+        choices=FAMILIES,
+        default="free",
+        help="free: per-joint amplitudes and lags; tapered: the wave track's actions (free)",
+    )
     parser.add_argument("--seconds", type=float, default=SECONDS, help=f"episode [s] ({SECONDS:g})")
     parser.add_argument("--out", default="reports/gait_optimize", help="output folder")
     args = parser.parse_args(argv)
@@ -266,7 +343,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--seconds must be in [2, 3600] (got {args.seconds:g})")
     results = []
     for v in args.speeds:
-        r = optimize(v, args.generations, args.population, args.seed, seconds=args.seconds)
+        r = optimize(
+            v, args.family, args.generations, args.population, args.seed, seconds=args.seconds
+        )
         results.append(r)
         ratios = ", ".join(
             f"{r.energy_per_m_j / j:.2f}x the front ({name})"
@@ -280,9 +359,8 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     doc = {
         "settings": {
-            "amplitude_deg": AMPLITUDE_DEG,
-            "lag_deg": LAG_DEG,
-            "omega_deg_s": OMEGA_DEG_S,
+            "family": args.family,
+            "bounds": wave_family(args.family).bounds,
             "speed_tolerance": SPEED_TOLERANCE,
             "max_cross_track_m": MAX_CROSS_TRACK,
             "seconds": args.seconds,
@@ -292,9 +370,10 @@ def main(argv: list[str] | None = None) -> int:
         },
         "results": [asdict(r) for r in results],
     }
-    (out / "gait_optimize.json").write_text(json.dumps(doc, indent=1) + "\n")
-    plot_waves(doc["results"], out / "gait_optimize.png")
-    print(f"wrote {out / 'gait_optimize.json'} and {out / 'gait_optimize.png'}")
+    stem = "gait_optimize" if args.family == "free" else f"gait_optimize_{args.family}"
+    (out / f"{stem}.json").write_text(json.dumps(doc, indent=1) + "\n")
+    plot_waves(doc["results"], out / f"{stem}.png", args.family)
+    print(f"wrote {out / stem}.json and {out / stem}.png")
     return 0
 
 

@@ -12,12 +12,12 @@ from baselines.gait_optimize import (
     INFEASIBLE,
     SHIPPED_WAVES,
     SPEED_TOLERANCE,
-    _split,
     cost,
     main,
     measure_waves,
     optimize,
     sinusoidal_start,
+    wave_family,
 )
 from baselines.gait_sweep import SHIPPED_SWEEP, best_energy_per_metre, load_front, measure_gait
 
@@ -66,8 +66,8 @@ def test_the_search_starts_from_the_best_sinusoidal_gait_and_never_ends_above_it
         "cross_track": np.array([r.cross_track_m]),
         "diverged": np.array([False]),
     }
-    x0 = sinusoidal_start(0.1, 8)
-    start = measure_waves(*_split(x0[:, None], 8), seconds=10.0)
+    family = wave_family("free")
+    start = measure_waves(*family.waves(sinusoidal_start(0.1, family)[:, None]), seconds=10.0)
     assert cost(found, 0.1, SPEED_TOLERANCE)[0] <= cost(start, 0.1, SPEED_TOLERANCE)[0] + 1e-9
 
 
@@ -90,7 +90,13 @@ def test_the_shipped_wave_at_the_middle_speed_beats_every_sinusoidal_gait_by_a_t
 
 @pytest.mark.parametrize(
     "argv",
-    [["--speeds", "fast"], ["--speeds", "0"], ["--generations", "0"], ["--seconds", "1"]],
+    [
+        ["--speeds", "fast"],
+        ["--speeds", "0"],
+        ["--generations", "0"],
+        ["--seconds", "1"],
+        ["--family", "spline"],
+    ],
 )
 def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
     with pytest.raises(SystemExit) as exit_:
@@ -98,12 +104,67 @@ def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
     assert exit_.value.code == 2
 
 
-def test_cli_writes_the_waves_and_the_plane(tmp_path, capsys):
+@pytest.mark.parametrize(
+    ("family", "stem"), [("free", "gait_optimize"), ("tapered", "gait_optimize_tapered")]
+)
+def test_cli_writes_the_waves_and_the_plane(family, stem, tmp_path, capsys):
     argv = ["--speeds", "0.1", "--generations", "1", "--population", "2", "--seconds", "10"]
-    assert main([*argv, "--out", str(tmp_path)]) == 0
-    doc = json.loads((tmp_path / "gait_optimize.json").read_text())
+    assert main([*argv, "--family", family, "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / f"{stem}.json").read_text())
     (r,) = doc["results"]
     assert r["commanded_speed_m_s"] == 0.1 and doc["settings"]["generations"] == 1
+    assert doc["settings"]["family"] == family and len(r["amplitudes_deg"]) == 8
     assert set(r["front_energy_per_m_j"]) == {"delta 40 deg", "every delta"}
-    assert (tmp_path / "gait_optimize.png").stat().st_size > 10_000
+    assert (tmp_path / f"{stem}.png").stat().st_size > 10_000
     assert "x the front (every delta)" in capsys.readouterr().out
+
+
+def test_a_tapered_wave_measures_like_the_wave_tracks_env_episode():
+    """The tapered family is the env's wave actions: a tapered wave held by the env (LOS
+    steering phi_0, the other actions fixed) swims as the search's batch measures it."""
+    from baselines.los import LOSPolicy
+    from envs.common.metrics import (
+        steady_state_along_path_speed,
+        steady_state_energy_per_metre,
+    )
+    from envs.snake.env import SnakePathFollowingEnv
+
+    x = np.array([35.0, 10.0, 60.0, -20.0, 90.0])  # alpha, taper, delta, lag taper, omega
+    measured = measure_waves(*wave_family("tapered").waves(x[:, None]), seconds=20.0)
+    env = SnakePathFollowingEnv(
+        modulate_frequency=True,
+        modulate_amplitude=True,
+        modulate_wave=True,
+        start_offset_range=(0.0, 0.0),
+        start_heading_max_deg=0.0,
+        max_episode_seconds=20.0,
+    )
+    wave = np.array(
+        [(90.0 - 120.0) / 60.0, (35.0 - 30.0) / 15.0, (60 - 55) / 35, 10 / 15, -20 / 30]
+    )
+    los = LOSPolicy(env)
+    obs, _ = env.reset(seed=0)
+    times, along, energy = [], [], []
+    done = False
+    while not done:
+        action = np.concatenate([los.act(obs)[:1], wave])
+        obs, _, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        times.append(info["time"])
+        along.append(info["along_track"])
+        energy.append(info["energy"])
+    speed = steady_state_along_path_speed(np.array(times), np.array(along))
+    jpm = steady_state_energy_per_metre(np.array(times), np.array(along), np.array(energy))
+    assert measured["speed"][0] == pytest.approx(speed, rel=1e-6)
+    assert measured["energy_per_m"][0] == pytest.approx(jpm, rel=1e-6)
+
+
+def test_the_tapered_family_spans_the_sinusoidal_gaits_and_rejects_unknown_names():
+    family = wave_family("tapered")
+    amplitudes, lags, omegas = family.waves(np.array([[30.0], [0.0], [40.0], [0.0], [120.0]]))
+    np.testing.assert_allclose(np.degrees(amplitudes), 30.0)
+    np.testing.assert_allclose(np.degrees(lags), 40.0)
+    assert np.degrees(omegas) == pytest.approx([120.0])
+    assert family.sinusoidal(30.0, 40.0, 120.0) == [30.0, 0.0, 40.0, 0.0, 120.0]
+    with pytest.raises(ValueError, match="family must be one of"):
+        wave_family("spline")
