@@ -23,12 +23,14 @@ delta_i in [0, 150] deg, omega in the policy's 60-180 deg/s.
 ``--family tapered`` searches instead the waves the wave track's policy can hold (the
 ``modulate_wave`` actions of the env, :func:`envs.snake.gait.tapered_wave`): alpha, a linear
 amplitude taper, delta, a linear lag taper and omega within the env's default ranges
-(docs/tasks.md#learned-wave-shapes).
+(docs/tasks.md#learned-wave-shapes); ``--family sinusoidal`` the same without tapers, RAM (17)'s
+lateral gait with alpha, delta and omega continuous (the best sinusoidal gait off the sweeps'
+grids).
 
     python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 150]
         [--population 10] [--seed 0] [--family free|tapered] [--out DIR]
 
-writes ``DIR/gait_optimize.json`` (``gait_optimize_tapered.json`` for the tapered family; per
+writes ``DIR/gait_optimize.json`` (``gait_optimize_FAMILY.json`` for the other families; per
 speed: the best wave, its speed, J/m and steady abs(p_y), and the J/m of the sweeps' fronts at
 that speed) and ``DIR/gait_optimize.png`` (the waves on the every-delta sweep's plane), and
 prints a progress line per generation.
@@ -71,7 +73,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 SHIPPED_WAVES = DOCS / "gait_optimize.json"
 SHIPPED_TAPERED_WAVES = DOCS / "gait_optimize_tapered.json"
 FRONTS = {"delta 40 deg": DOCS / "gait_sweep.json", "every delta": DOCS / "gait_sweep_delta.json"}
-FAMILIES = ("free", "tapered")
+FAMILIES = ("free", "tapered", "sinusoidal")
 SPEEDS = (0.045, 0.100, 0.155)  # [m/s]: the gait track's commanded speeds
 AMPLITUDE_DEG = (0.0, 45.0)
 LAG_DEG = (0.0, 150.0)
@@ -197,6 +199,22 @@ def _tapered_family(n_joints: int, config: SnakeTaskConfig) -> WaveFamily:
     )
 
 
+def _sinusoidal_family(tapered: WaveFamily) -> WaveFamily:
+    """alpha, delta, omega of RAM (17)'s lateral gait, continuous within the tapered
+    family's ranges (the tapered family without tapers): the best sinusoidal gait off the
+    sweeps' grids."""
+
+    def waves(x):
+        alpha, delta, omega = np.atleast_2d(x)
+        zeros = np.zeros_like(alpha)
+        return tapered.waves(np.stack([alpha, zeros, delta, zeros, omega]))
+
+    bounds = [tapered.bounds[i] for i in (0, 2, 4)]
+    return WaveFamily(
+        "sinusoidal", bounds, waves, lambda alpha, delta, omega: [alpha, delta, omega]
+    )
+
+
 def wave_family(name: str) -> WaveFamily:
     """The family ``name`` (one of FAMILIES) for the env's robot and default ranges."""
     config = SnakeTaskConfig()
@@ -205,6 +223,8 @@ def wave_family(name: str) -> WaveFamily:
         return _free_family(n_joints)
     if name == "tapered":
         return _tapered_family(n_joints, config)
+    if name == "sinusoidal":
+        return _sinusoidal_family(_tapered_family(n_joints, config))
     raise ValueError(f"family must be one of {FAMILIES} (got {name!r})")
 
 
@@ -332,7 +352,8 @@ def main(argv: list[str] | None = None) -> int:
         "--family",
         choices=FAMILIES,
         default="free",
-        help="free: per-joint amplitudes and lags; tapered: the wave track's actions (free)",
+        help="free: per-joint amplitudes and lags; tapered: the wave track's actions; "
+        "sinusoidal: RAM (17)'s lateral gait off the sweeps' grids (free)",
     )
     parser.add_argument("--seconds", type=float, default=SECONDS, help=f"episode [s] ({SECONDS:g})")
     parser.add_argument("--out", default="reports/gait_optimize", help="output folder")

@@ -46,6 +46,7 @@ SPEED = "steady_state_along_path_speed_m_s"
 ENERGY = "steady_state_energy_per_m_j"
 TARGET_FRACTION = 0.9  # issue 11: steady J/m <= 0.9x the best sinusoidal gait at v*
 TRACE_SERIES = ("time", "omega", "alpha", "joint_offset", "filtered_path_speed", "commanded_speed")
+WAVE_SERIES = ("delta", "amplitude_taper", "lag_taper")  # with the env's modulate_wave
 
 
 def _commanded_speeds(document: dict[str, Any]) -> dict[str, float]:
@@ -179,8 +180,9 @@ def commanded_speed_suite(env_id: str) -> str:
 
 
 def traces(run: Path, suite: str | None, max_seconds: float | None = None) -> dict[str, dict]:
-    """Scenario name -> the series of :data:`TRACE_SERIES` of the run's policy on the
-    scenario's first held-out episode of ``suite`` (None: :func:`commanded_speed_suite`)."""
+    """Scenario name -> the series of :data:`TRACE_SERIES` (and of :data:`WAVE_SERIES` when the
+    policy shapes the wave) of the run's policy on the scenario's first held-out episode of
+    ``suite`` (None: :func:`commanded_speed_suite`)."""
     learned = load_run(run)
     env_id = learned.controller.env_id
     _, scenarios = get_suite(env_id, suite or commanded_speed_suite(env_id))
@@ -195,12 +197,14 @@ def traces(run: Path, suite: str | None, max_seconds: float | None = None) -> di
                 f"{run}: its env reports no {', '.join(missing)} (a policy that modulates the "
                 "frequency and amplitude at a commanded speed is needed)"
             )
-        out[scenario.name] = {k: episode.series[k] for k in TRACE_SERIES}
+        kept = TRACE_SERIES + tuple(k for k in WAVE_SERIES if k in episode.series)
+        out[scenario.name] = {k: episode.series[k] for k in kept}
     return out
 
 
 def plot_trace(path: Path, series: dict[str, dict], title: str) -> None:
-    """Per scenario (a column): omega and alpha, phi_0, filtered speed against v*."""
+    """Per scenario (a column): omega and alpha (and the wave's delta and tapers), phi_0,
+    filtered speed against v*."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -214,6 +218,9 @@ def plot_trace(path: Path, series: dict[str, dict], title: str) -> None:
         gait, offset, speed = column
         gait.plot(t, np.degrees(s["omega"]), color="tab:blue", label="omega [deg/s]")
         gait.plot(t, np.degrees(s["alpha"]), color="tab:orange", label="alpha [deg]")
+        for key, color in zip(WAVE_SERIES, ("tab:purple", "tab:brown", "tab:gray"), strict=True):
+            if key in s:
+                gait.plot(t, np.degrees(s[key]), color=color, label=f"{key} [deg]")
         gait.set_title(name)
         offset.plot(t, np.degrees(s["joint_offset"]), color="tab:green")
         offset.set_ylabel("phi_0 [deg]")

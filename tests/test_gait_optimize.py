@@ -105,7 +105,12 @@ def test_cli_rejects_bad_input_with_exit_2(argv, tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("family", "stem"), [("free", "gait_optimize"), ("tapered", "gait_optimize_tapered")]
+    ("family", "stem"),
+    [
+        ("free", "gait_optimize"),
+        ("tapered", "gait_optimize_tapered"),
+        ("sinusoidal", "gait_optimize_sinusoidal"),
+    ],
 )
 def test_cli_writes_the_waves_and_the_plane(family, stem, tmp_path, capsys):
     argv = ["--speeds", "0.1", "--generations", "1", "--population", "2", "--seconds", "10"]
@@ -159,12 +164,17 @@ def test_a_tapered_wave_measures_like_the_wave_tracks_env_episode():
     assert measured["energy_per_m"][0] == pytest.approx(jpm, rel=1e-6)
 
 
-def test_the_tapered_family_spans_the_sinusoidal_gaits_and_rejects_unknown_names():
+def test_the_tapered_and_sinusoidal_families_are_ram_17_without_tapers_and_no_other():
     family = wave_family("tapered")
     amplitudes, lags, omegas = family.waves(np.array([[30.0], [0.0], [40.0], [0.0], [120.0]]))
     np.testing.assert_allclose(np.degrees(amplitudes), 30.0)
     np.testing.assert_allclose(np.degrees(lags), 40.0)
     assert np.degrees(omegas) == pytest.approx([120.0])
     assert family.sinusoidal(30.0, 40.0, 120.0) == [30.0, 0.0, 40.0, 0.0, 120.0]
+    sinusoidal = wave_family("sinusoidal")
+    assert sinusoidal.bounds == [family.bounds[i] for i in (0, 2, 4)]
+    same = sinusoidal.waves(np.array([[30.0], [40.0], [120.0]]))
+    for a, b in zip(same, (amplitudes, lags, omegas), strict=True):
+        np.testing.assert_allclose(a, b)
     with pytest.raises(ValueError, match="family must be one of"):
         wave_family("spline")

@@ -31,7 +31,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``gait`` | 0 | joint offset phi_0 | ``a * phi0_max_deg`` |
     | ``joint`` | 0..n-2 | per-joint offsets added to the gait pattern | ``a_i * joint_offset_max_deg`` |
     | either, if ``modulate_frequency`` | after the offsets | gait frequency omega | mid + a * half of ``omega_range_deg_s`` |
-    | either, if ``modulate_amplitude`` | last | gait amplitude alpha (joint i: alpha g(i, n)) | mid + a * half of ``alpha_range_deg`` |
+    | either, if ``modulate_amplitude`` | after omega | gait amplitude alpha (joint i: alpha g(i, n)) | mid + a * half of ``alpha_range_deg`` |
+    | either, if ``modulate_wave`` | last three | lag delta; amplitude taper; lag taper (``envs.snake.gait.tapered_wave``) | mid + a * half of ``delta_range_deg``; a * ``amplitude_taper_max_deg``; a * ``lag_taper_max_deg`` (at the head end) |
 
     ## Observation space
     ``Box(-10, 10, (5 + 2(n-1) + 2 + k (+ 2),), float32)``; for the default (n = 9, gait mode)
@@ -100,7 +101,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``heading_error`` [rad], ``forward_velocity`` (RAM (4)) [m/s], ``mean_power`` over the
     step [W], ``energy`` since reset (the episode's account: 0 for a diverging step) [J],
     ``joint_offset`` (mean commanded offset) [rad], ``omega`` [rad/s], ``alpha`` [rad] (with
-    ``modulate_amplitude``), ``commanded_speed`` and ``filtered_path_speed`` [m/s] (with a
+    ``modulate_amplitude``), ``delta``, ``amplitude_taper``, ``lag_taper`` [rad] (with
+    ``modulate_wave``), ``commanded_speed`` and ``filtered_path_speed`` [m/s] (with a
     command), ``reward_terms``,
     ``diverged``, ``left_corridor``, ``invalid_action``; plus ``episode_metrics`` on the last
     step; with fluid randomization, ``fluid_coefficients`` (this episode's drawn
@@ -140,7 +142,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``params`` overrides of :class:`envs.snake.params.SnakeParams`, ``physics`` ``"analytic"``
     (default) or ``"mujoco"`` (``docs/mujoco.md``), and for the analytic physics ``joint_mode``
     pfl/torque, ``integrator``, ``dt``, ``fluid_randomization``, ``fluid_fit``), actions (``action_mode``, ``modulate_frequency``,
-    ``omega_range_deg_s``, ``modulate_amplitude``, ``alpha_range_deg``, ``phi0_max_deg``,
+    ``omega_range_deg_s``, ``modulate_amplitude``, ``alpha_range_deg``, ``modulate_wave``,
+    ``delta_range_deg``, ``amplitude_taper_max_deg``, ``lag_taper_max_deg``, ``phi0_max_deg``,
     ``joint_offset_max_deg``, ``control_period``), ``observation_fields`` (and
     ``cross_track_integral_band``), commanded speed
     (``commanded_speed_range``, ``commanded_speed``), path
