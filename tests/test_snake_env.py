@@ -522,3 +522,24 @@ def test_modulate_wave_sets_the_lag_and_the_tapers_of_the_wave():
 def test_modulate_wave_rejects_bad_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         SnakePathFollowingEnv(**kwargs)
+
+
+def test_the_gait_filter_moves_the_gait_by_its_gain_per_step_and_restarts_at_the_gait():
+    """With gait_time_constant tau the gait actions (omega, the wave's) pass a first-order
+    filter: each step moves them by 1 - exp(-control_period / tau) toward the action, while
+    phi_0 is as sent; a reset starts the filter at the base gait."""
+    env = SnakePathFollowingEnv(modulate_frequency=True, modulate_wave=True, gait_time_constant=1.0)
+    nominal = env.unwrapped.task.nominal_action()  # phi_0, omega, delta, tapers
+    env.reset(seed=0)
+    gain = 1.0 - np.exp(-0.1 / 1.0)
+    action = np.array([0.5, 1.0, 1.0, 1.0, 0.0])
+    delta = nominal[2]
+    for k in range(1, 4):
+        info = env.step(action)[4]
+        delta += gain * (1.0 - delta)
+        assert info["delta"] == pytest.approx(np.radians(55.0 + 35.0 * delta))
+        assert info["omega"] == pytest.approx(np.radians(180.0 - 60.0 * (1 - gain) ** k))
+        assert info["joint_offset"] == pytest.approx(np.radians(15.0))
+    assert info["amplitude_taper"] == pytest.approx(np.radians(15.0) * (1 - (1 - gain) ** 3))
+    env.reset(seed=1)
+    assert env.step(nominal)[4]["delta"] == pytest.approx(np.radians(40.0))

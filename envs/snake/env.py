@@ -32,7 +32,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``joint`` | 0..n-2 | per-joint offsets added to the gait pattern | ``a_i * joint_offset_max_deg`` |
     | either, if ``modulate_frequency`` | after the offsets | gait frequency omega | mid + a * half of ``omega_range_deg_s`` |
     | either, if ``modulate_amplitude`` | after omega | gait amplitude alpha (joint i: alpha g(i, n)) | mid + a * half of ``alpha_range_deg`` |
-    | either, if ``modulate_wave`` | last three | lag delta; amplitude taper; lag taper (``envs.snake.gait.tapered_wave``) | mid + a * half of ``delta_range_deg``; a * ``amplitude_taper_max_deg``; a * ``lag_taper_max_deg`` (at the head end) |
+    | either, if ``modulate_wave`` | last three (with omega and alpha: low-pass filtered over ``gait_time_constant``, default off) | lag delta; amplitude taper; lag taper (``envs.snake.gait.tapered_wave``) | mid + a * half of ``delta_range_deg``; a * ``amplitude_taper_max_deg``; a * ``lag_taper_max_deg`` (at the head end) |
 
     ## Observation space
     ``Box(-10, 10, (5 + 2(n-1) + 2 + k (+ 2),), float32)``; for the default (n = 9, gait mode)
@@ -143,7 +143,8 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     (default) or ``"mujoco"`` (``docs/mujoco.md``), and for the analytic physics ``joint_mode``
     pfl/torque, ``integrator``, ``dt``, ``fluid_randomization``, ``fluid_fit``), actions (``action_mode``, ``modulate_frequency``,
     ``omega_range_deg_s``, ``modulate_amplitude``, ``alpha_range_deg``, ``modulate_wave``,
-    ``delta_range_deg``, ``amplitude_taper_max_deg``, ``lag_taper_max_deg``, ``phi0_max_deg``,
+    ``delta_range_deg``, ``amplitude_taper_max_deg``, ``lag_taper_max_deg``,
+    ``gait_time_constant``, ``phi0_max_deg``,
     ``joint_offset_max_deg``, ``control_period``), ``observation_fields`` (and
     ``cross_track_integral_band``), commanded speed
     (``commanded_speed_range``, ``commanded_speed``), path

@@ -91,6 +91,10 @@ class SnakeTaskConfig:
     delta_range_deg: tuple[float, float] = (20.0, 90.0)
     amplitude_taper_max_deg: float = 15.0
     lag_taper_max_deg: float = 30.0
+    # The gait actions (omega, alpha, the wave's) pass a first-order low-pass filter of this
+    # time constant [s] (0: off), the steering offsets do not: the gait changes smoothly (a
+    # jump of the lags jumps every joint's reference, one of omega the joint rates').
+    gait_time_constant: float = 0.0
     phi0_max_deg: float = 30.0
     joint_offset_max_deg: float = 30.0
     control_period: float = 0.1  # [s] per env step
@@ -185,6 +189,7 @@ class SnakeTaskConfig:
         check_number("delta_range_deg", self.delta_range_deg[1], 0.0, 180.0)
         check_number("amplitude_taper_max_deg", self.amplitude_taper_max_deg, 0.0, 45.0)
         check_number("lag_taper_max_deg", self.lag_taper_max_deg, 0.0, 90.0)
+        check_number("gait_time_constant", self.gait_time_constant, 0.0, 60.0)
         if self.modulate_wave and self.physics == "mujoco":
             raise ValueError("modulate_wave needs physics='analytic'")
         if self.commanded_speed_range is not None:
@@ -586,6 +591,11 @@ class SnakePathTask(PathTask):
         self._profile = amplitude_profile(self.gait.kind, n)  # g(i, n) of RAM (17)
         self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
+        # The gait actions after the offsets, filtered (normalized), and the filter's gain.
+        self._gait_start = 1 if config.action_mode == "gait" else n - 1
+        self._gait_actions = np.tile(self._nominal[self._gait_start :], (num_envs, 1))
+        tau = config.gait_time_constant
+        self._gait_gain = -math.expm1(-config.control_period / tau) if tau else 1.0
         action_dim = len(self._nominal)
         self.speed_commanded = config.speed_commanded  # read every step
         full, layout, self._observed_columns = config._observation_selection()
@@ -666,26 +676,40 @@ class SnakePathTask(PathTask):
     def reset_commands(self, indices: np.ndarray) -> None:
         self.sim.set_gait(self.gait, indices)
         self.prev_action[indices] = self._nominal
-        self.apply_action(self.prev_action)
+        self._gait_actions[indices] = self._nominal[self._gait_start :]  # the filter's start
+        self._command(self.prev_action, filter_step=False)  # the others' filters stay
 
     # ---- the step's hooks --------------------------------------------------------------------
     def apply_action(self, actions: np.ndarray) -> None:
+        self._command(actions, filter_step=True)
+
+    def _command(self, actions: np.ndarray, filter_step: bool) -> None:
+        """The commands of ``actions``; ``filter_step``: the gait filter takes a step
+        (a += (1 - exp(-control_period / gait_time_constant)) (a_t - a))."""
         if self.config.action_mode == "gait":
             self.sim.set_joint_offset(actions[:, :1] * self.phi0_max)  # phi_0, RAM (17)
         else:
             self.sim.set_joint_offset(actions[:, : self.params.n - 1] * self.joint_offset_max)
+        if filter_step and self._gait_gain == 1.0:  # no filter: the actions as sent
+            self._gait_actions[:] = actions[:, self._gait_start :]
+        elif filter_step:
+            gait = actions[:, self._gait_start :]
+            self._gait_actions += self._gait_gain * (gait - self._gait_actions)
+        gait = self._gait_actions
+        start = self._gait_start
         if self._omega_index is not None:
-            self.sim.set_omega(self.omega_mid + actions[:, self._omega_index] * self.omega_half)
+            omega = gait[:, self._omega_index - start]
+            self.sim.set_omega(self.omega_mid + omega * self.omega_half)
         if self._alpha_index is not None:  # alpha g(i, n) of RAM (17)
-            self.alpha[:] = self.alpha_mid + actions[:, self._alpha_index] * self.alpha_half
+            self.alpha[:] = self.alpha_mid + gait[:, self._alpha_index - start] * self.alpha_half
             self.sim.set_amplitude(self.alpha[:, None] * self._profile)
         if self._wave_index is not None:
-            self._apply_wave(actions[:, self._wave_index : self._wave_index + WAVE_ACTIONS])
+            self._apply_wave(gait[:, self._wave_index - start :])
 
     def _apply_wave(self, actions: np.ndarray) -> None:
         """The wave's shape (:func:`envs.snake.gait.tapered_wave`): the lag delta and the
         tapers of the amplitudes alpha g(i, n) and of the lags, accumulated into the joints'
-        phases psi_1 = 0, psi_(i+1) = psi_i + delta_i."""
+        phases psi_1 = 0, psi_(i+1) = psi_i + delta_i (``actions``: the filtered ones)."""
         self.wave[:, 0] = self.delta_mid + actions[:, 0] * self.delta_half
         self.wave[:, 1:] = actions[:, 1:] * self.taper_max
         amplitudes, lags = tapered_wave(
