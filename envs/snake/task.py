@@ -501,7 +501,7 @@ def _measure_and_observe(
 
 def action_mirror(config: SnakeTaskConfig) -> tuple[int, ...]:
     """The sign of each action in the mirror image about the path: the offsets (phi_0 or
-    the joint offsets) change sign, omega and alpha do not."""
+    the joint offsets) change sign, omega, alpha and the wave's shape do not."""
     offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
     gait = int(config.modulate_frequency) + int(config.modulate_amplitude)
     return (-1,) * offsets + (1,) * (gait + WAVE_ACTIONS * config.modulate_wave)
@@ -690,13 +690,13 @@ class SnakePathTask(PathTask):
             self.sim.set_joint_offset(actions[:, :1] * self.phi0_max)  # phi_0, RAM (17)
         else:
             self.sim.set_joint_offset(actions[:, : self.params.n - 1] * self.joint_offset_max)
-        if filter_step and self._gait_gain == 1.0:  # no filter: the actions as sent
-            self._gait_actions[:] = actions[:, self._gait_start :]
-        elif filter_step:
-            gait = actions[:, self._gait_start :]
-            self._gait_actions += self._gait_gain * (gait - self._gait_actions)
-        gait = self._gait_actions
         start = self._gait_start
+        if self._gait_gain == 1.0:  # no filter: the actions as sent
+            gait = actions[:, start:]
+        else:
+            if filter_step:
+                self._gait_actions += self._gait_gain * (actions[:, start:] - self._gait_actions)
+            gait = self._gait_actions
         if self._omega_index is not None:
             omega = gait[:, self._omega_index - start]
             self.sim.set_omega(self.omega_mid + omega * self.omega_half)
