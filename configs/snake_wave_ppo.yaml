@@ -12,6 +12,16 @@
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml
 # (0.9x the delta 40 deg front) or configs/targets/snake_gait_every_delta.yaml (0.9x the
 # every-delta front).
+# STATUS: an experiment, not the gait track's policy (docs/tasks.md#learned-wave-shapes). Five
+# seeds (2M steps, 424 s each, two at a time on 2 cores), 60 held-out episodes each, mean over
+# seeds [95 % t interval]:
+#   v* [m/s]  speed error                path [m]               steady J/m
+#   0.045     -7.6 % [-14.8, -0.4] n.r.  0.073 [0.013, 0.133]   23.0 [21.3, 24.6] missed
+#   0.100     -4.4 % [-6.8, -2.0] n.r.   0.0089 [0.007, 0.011]  34.2 [32.9, 35.5] met (36.27)
+#   0.155     -0.2 % [-1.4, +1.0] met    0.0124 [0.012, 0.013]  56.2 [53.7, 58.6] missed
+# At 0.100 m/s it swims at 0.0956 m/s, where the best sinusoidal gait off the grids costs 34.6
+# J/m: the saving over the front is the speed given up and a better sinusoidal gait, not the
+# wave's shape; 97 % of the episodes converge (the gait policy: all).
 experiment:
   name: snake_wave_ppo
   seed: 0
