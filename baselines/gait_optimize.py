@@ -28,7 +28,7 @@ lateral gait with alpha, delta and omega continuous (the best sinusoidal gait of
 grids).
 
     python -m baselines.gait_optimize [--speeds 0.045,0.1,0.155] [--generations 150]
-        [--population 10] [--seed 0] [--family free|tapered] [--out DIR]
+        [--population 10] [--seed 0] [--family free|tapered|sinusoidal] [--out DIR]
 
 writes ``DIR/gait_optimize.json`` (``gait_optimize_FAMILY.json`` for the other families; per
 speed: the best wave, its speed, J/m and steady abs(p_y), and the J/m of the sweeps' fronts at
@@ -72,6 +72,7 @@ from envs.snake.task import SnakeTaskConfig
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 SHIPPED_WAVES = DOCS / "gait_optimize.json"
 SHIPPED_TAPERED_WAVES = DOCS / "gait_optimize_tapered.json"
+SHIPPED_SINUSOIDAL_GAITS = DOCS / "gait_optimize_sinusoidal.json"
 FRONTS = {"delta 40 deg": DOCS / "gait_sweep.json", "every delta": DOCS / "gait_sweep_delta.json"}
 FAMILIES = ("free", "tapered", "sinusoidal")
 SPEEDS = (0.045, 0.100, 0.155)  # [m/s]: the gait track's commanded speeds
@@ -261,8 +262,9 @@ def optimize(
     seconds: float = SECONDS,
     progress=None,
 ) -> WaveResult:
-    """Differential evolution over A_i, delta_i, omega for commanded speed ``speed``, from
-    the best sinusoidal gait (:func:`sinusoidal_start`); ``progress`` takes a line per
+    """Differential evolution over the parameters of ``family`` (one of FAMILIES: free
+    A_i, delta_i, omega by default) for commanded speed ``speed``, from the best sinusoidal
+    gait (:func:`sinusoidal_start`); ``progress`` takes a line per
     generation (default: printed at once)."""
     progress = progress or partial(print, flush=True)
     waves = wave_family(family)

@@ -10,6 +10,8 @@ import pytest
 
 from baselines.gait_optimize import (
     INFEASIBLE,
+    SHIPPED_SINUSOIDAL_GAITS,
+    SHIPPED_TAPERED_WAVES,
     SHIPPED_WAVES,
     SPEED_TOLERANCE,
     cost,
@@ -178,3 +180,25 @@ def test_the_tapered_and_sinusoidal_families_are_ram_17_without_tapers_and_no_ot
         np.testing.assert_allclose(a, b)
     with pytest.raises(ValueError, match="family must be one of"):
         wave_family("spline")
+
+
+def test_the_shipped_tapered_wave_at_the_middle_speed_costs_under_0_9x_the_best_sinusoidal_gait():
+    """docs/tasks.md#learned-wave-shapes: the tapered wave found for 0.100 m/s, swum again, is
+    at v* (within 1 %) on the path for at most 0.9x the J/m of the best sinusoidal gait off the
+    grids (the sinusoidal family's search) and of both grid fronts."""
+
+    def at_middle_speed(path):
+        doc = json.loads(path.read_text())
+        (r,) = [r for r in doc["results"] if r["commanded_speed_m_s"] == 0.1]
+        return r
+
+    r = at_middle_speed(SHIPPED_TAPERED_WAVES)
+    wave = (np.radians([r[k]]) for k in ("amplitudes_deg", "lags_deg", "omega_deg_s"))
+    measured = measure_waves(*wave)
+    assert measured["speed"][0] == pytest.approx(0.1, rel=0.01)
+    assert measured["cross_track"][0] <= 0.03 and not measured["diverged"][0]
+    assert measured["energy_per_m"][0] == pytest.approx(r["energy_per_m_j"], rel=1e-6)
+    sinusoidal = at_middle_speed(SHIPPED_SINUSOIDAL_GAITS)
+    assert np.ptp(sinusoidal["amplitudes_deg"]) == 0 and np.ptp(sinusoidal["lags_deg"]) == 0
+    assert measured["energy_per_m"][0] <= 0.9 * sinusoidal["energy_per_m_j"]
+    assert all(measured["energy_per_m"][0] <= 0.9 * j for j in r["front_energy_per_m_j"].values())
