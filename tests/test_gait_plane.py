@@ -9,7 +9,7 @@ import pytest
 from matplotlib.image import imread
 from scipy import stats
 
-from evaluation.gait_plane import baseline_points, main, seed_points
+from evaluation.gait_plane import WAVE_SERIES, baseline_points, main, plot_trace, seed_points
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEEDS = {"speed-0.045": 0.045, "speed-0.100": 0.1}
@@ -110,6 +110,38 @@ def test_the_trace_of_the_pretrained_policy_is_written(tmp_path):
     run = ROOT / "pretrained" / "snake_gait_ppo"
     assert main(["trace", "--run", str(run), "--max-seconds", "2", "--out", str(out)]) == 0
     assert imread(out).shape[1] > 300
+
+
+def test_the_trace_plots_the_waves_shape_beside_omega_and_alpha(tmp_path, monkeypatch):
+    """A policy that shapes the wave (modulate_wave) has its delta and tapers drawn on the
+    gait panel, in degrees."""
+    import matplotlib.axes
+    import numpy as np
+
+    t = np.arange(0.0, 5.0, 0.1)
+    series = {
+        "time": t,
+        "omega": np.full_like(t, 2.0),
+        "alpha": np.full_like(t, 0.5),
+        "joint_offset": np.zeros_like(t),
+        "filtered_path_speed": np.full_like(t, 0.1),
+        "commanded_speed": np.full_like(t, 0.1),
+        **{k: np.full_like(t, 0.1 * (i + 1)) for i, k in enumerate(WAVE_SERIES)},
+    }
+    labels = []
+    plot = matplotlib.axes.Axes.plot
+
+    def recording_plot(self, *args, **kwargs):
+        labels.append((kwargs.get("label"), np.asarray(args[1])[0]))
+        return plot(self, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.axes.Axes, "plot", recording_plot)
+    out = tmp_path / "trace.png"
+    plot_trace(out, {"speed-0.100": series}, "wave")
+    assert imread(out).shape[1] > 300
+    drawn = dict(labels)
+    for i, key in enumerate(WAVE_SERIES):
+        assert drawn[f"{key} [deg]"] == pytest.approx(np.degrees(0.1 * (i + 1)))
 
 
 def test_an_evaluation_without_commanded_speeds_fails_with_one_line(tmp_path, capsys):
