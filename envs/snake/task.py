@@ -499,17 +499,23 @@ def _measure_and_observe(
             row[i] = min(max(row[i], -OBSERVATION_BOUND), OBSERVATION_BOUND)
 
 
+def offset_actions(config: SnakeTaskConfig) -> int:
+    """How many actions steer, first in the action: phi_0 (gait mode) or the n-1 joint
+    offsets (joint mode); the gait actions follow them."""
+    return 1 if config.action_mode == "gait" else config.snake_params().n - 1
+
+
 def action_mirror(config: SnakeTaskConfig) -> tuple[int, ...]:
     """The sign of each action in the mirror image about the path: the offsets (phi_0 or
     the joint offsets) change sign, omega, alpha and the wave's shape do not."""
-    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    offsets = offset_actions(config)
     gait = int(config.modulate_frequency) + int(config.modulate_amplitude)
     return (-1,) * offsets + (1,) * (gait + WAVE_ACTIONS * config.modulate_wave)
 
 
 def gait_action_indices(config: SnakeTaskConfig) -> tuple[int | None, int | None]:
     """Indices of the omega and alpha actions (None: not modulated), after the offsets."""
-    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    offsets = offset_actions(config)
     omega = offsets if config.modulate_frequency else None
     alpha = offsets + int(config.modulate_frequency) if config.modulate_amplitude else None
     return omega, alpha
@@ -520,7 +526,7 @@ def wave_action_index(config: SnakeTaskConfig) -> int | None:
     omega and alpha; None without ``modulate_wave``."""
     if not config.modulate_wave:
         return None
-    offsets = 1 if config.action_mode == "gait" else config.snake_params().n - 1
+    offsets = offset_actions(config)
     return offsets + int(config.modulate_frequency) + int(config.modulate_amplitude)
 
 
@@ -592,7 +598,7 @@ class SnakePathTask(PathTask):
         self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
         # The gait actions after the offsets, filtered (normalized), and the filter's gain.
-        self._gait_start = 1 if config.action_mode == "gait" else n - 1
+        self._gait_start = offset_actions(config)
         self._gait_actions = np.tile(self._nominal[self._gait_start :], (num_envs, 1))
         tau = config.gait_time_constant
         self._gait_gain = -math.expm1(-config.control_period / tau) if tau else 1.0
