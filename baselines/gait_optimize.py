@@ -64,7 +64,7 @@ from envs.common.metrics import (
     steady_state_cross_track,
     steady_state_energy_per_metre,
 )
-from envs.snake.gait import tapered_wave
+from envs.snake.gait import joint_phases, tapered_wave
 from envs.snake.params import SnakeParams
 from envs.snake.simulator import SnakeSimulator
 from envs.snake.task import SnakeTaskConfig
@@ -119,7 +119,7 @@ def measure_waves(
     sim = SnakeSimulator(params, batch_size=b)
     sim.reset()
     sim.set_amplitude(amplitudes)
-    sim.set_phase_lag(np.concatenate([np.zeros((b, 1)), np.cumsum(lags, axis=1)], axis=1))
+    sim.set_phase_lag(joint_phases(lags))
     sim.set_omega(omegas)
     phi0_max = math.radians(config.phi0_max_deg)
     steps = int(round(seconds / config.control_period))

@@ -125,3 +125,11 @@ def tapered_wave(
     shaped = np.clip(amplitudes + amplitude_taper[:, None] * joints, 0.0, amplitude_top)
     lags = np.maximum(delta[:, None] + lag_taper[:, None] * pairs, 0.0)
     return shaped, lags
+
+
+def joint_phases(lags: np.ndarray) -> np.ndarray:
+    """The joints' phases psi (B, n-1) of the pairs' lags (B, n-2): psi_1 = 0,
+    psi_(i+1) = psi_i + delta_i (RAM (17)'s (i - 1) delta for equal lags)."""
+    phases = np.zeros((lags.shape[0], lags.shape[1] + 1))
+    np.cumsum(lags, axis=1, out=phases[:, 1:])
+    return phases

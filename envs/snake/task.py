@@ -25,7 +25,13 @@ from envs.common.task import (
     integrate_cross_track,
 )
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
-from envs.snake.gait import REFERENCE_GAITS, Gait, amplitude_profile, tapered_wave
+from envs.snake.gait import (
+    REFERENCE_GAITS,
+    Gait,
+    amplitude_profile,
+    joint_phases,
+    tapered_wave,
+)
 from envs.snake.params import PRESET_FOR_GAIT, PRESETS, SnakeParams
 from envs.snake.randomization import (
     MAX_SPREAD,
@@ -722,9 +728,7 @@ class SnakePathTask(PathTask):
             self.alpha[:, None] * self._profile, *self.wave.T, self.amplitude_top
         )
         self.sim.set_amplitude(amplitudes)
-        phases = np.zeros_like(amplitudes)
-        np.cumsum(lags, axis=1, out=phases[:, 1:])
-        self.sim.set_phase_lag(phases)
+        self.sim.set_phase_lag(joint_phases(lags))
 
     def course_update(self) -> np.ndarray:
         """With a commanded speed: the filtered along-path speed, an exponential moving
