@@ -714,9 +714,10 @@ class SnakePathTask(PathTask):
             self.sim.set_omega(self.omega_mid + omega * self.omega_half)
         if self._alpha_index is not None:  # alpha g(i, n) of RAM (17)
             self.alpha[:] = self.alpha_mid + gait[:, self._alpha_index - start] * self.alpha_half
-            self.sim.set_amplitude(self.alpha[:, None] * self._profile)
-        if self._wave_index is not None:
+        if self._wave_index is not None:  # the shaped wave's amplitudes and lags
             self._apply_wave(gait[:, self._wave_index - start :])
+        elif self._alpha_index is not None:
+            self.sim.set_amplitude(self.alpha[:, None] * self._profile)
 
     def _apply_wave(self, actions: np.ndarray) -> None:
         """The wave's shape (:func:`envs.snake.gait.tapered_wave`): the lag delta and the
