@@ -440,6 +440,20 @@ def test_speed_term_is_the_weighted_error_of_the_filtered_along_path_speed():
     assert layout.value(obs[-1], "filtered_path_speed")[0] == pytest.approx(filtered, rel=1e-6)
 
 
+def test_relative_speed_error_divides_the_speed_term_by_the_command():
+    """With ``relative_speed_error`` the same episode's speed term is the absolute one over v*:
+    a per cent of v* costs the same at every commanded speed; nothing else changes."""
+    kwargs = {**COMMAND, "modulate_frequency": True, "speed_weight": 7.0}
+    _, _, absolute = _episode(kwargs, seed=5, steps=40)
+    _, _, relative = _episode({**kwargs, "relative_speed_error": True}, seed=5, steps=40)
+    for a, r in zip(absolute, relative, strict=True):
+        assert r["filtered_path_speed"] == a["filtered_path_speed"]
+        expected = a["reward_terms"]["speed"] / a["commanded_speed"]
+        assert r["reward_terms"]["speed"] == pytest.approx(expected, rel=1e-12)
+        assert r["reward_terms"]["cross_track"] == a["reward_terms"]["cross_track"]
+    assert any(r["reward_terms"]["speed"] < 0 for r in relative)
+
+
 def test_filtered_speed_is_steady_where_the_raw_speed_oscillates():
     """Why the filter: with the reference gait held on the path, the per-step along-path speed
     swings by more than 5 % (the track's tolerance) around its mean; the filtered one by < 2 %."""
@@ -514,6 +528,7 @@ def test_modulate_wave_sets_the_lag_and_the_tapers_of_the_wave():
     ("kwargs", "message"),
     [
         ({"modulate_wave": 1}, "modulate_wave must be true or false"),
+        ({"relative_speed_error": "yes"}, "relative_speed_error must be true or false"),
         ({"modulate_wave": True, "delta_range_deg": (50.0, 90.0)}, "delta_range_deg does not"),
         ({"modulate_wave": True, "physics": "mujoco"}, "modulate_wave needs physics='analytic'"),
         ({"lag_taper_max_deg": -1.0}, "lag_taper_max_deg"),

@@ -68,7 +68,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action [s] | ``action_rate_weight`` (0) |
     | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
     | ``on_path`` | +exp(-(p_y / ``on_path_width``)^2) * control_period [s] (width 0.05 m): a bonus that is steep within centimetres of the path, where the linear ``cross_track`` term gives a policy little to resolve | ``on_path_weight`` (0) |
-    | ``speed`` (with a command only) | -abs(v_f - v*) * control_period [m], v_f the filtered along-path speed | ``speed_weight`` (20) |
+    | ``speed`` (with a command only) | -abs(v_f - v*) * control_period [m], v_f the filtered along-path speed (divided by v* with ``relative_speed_error``) | ``speed_weight`` (20) |
     | ``corridor`` | -1 on the step that leaves the corridor (abs(p_y) > ``corridor_half_width``): without it, leaving ends the episode's costs, which pays when they run at tens per second (see docs/learning.md#mirror-symmetric-policies-and-the-corridor-exit) | ``corridor_penalty`` (0: off) |
     | divergence | -``divergence_penalty`` (10) replaces the sum on the diverging step | - |
 
@@ -125,6 +125,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``commanded_speed_range`` | None (off) | (lo, hi), 0 < lo < hi <= 1 m/s: v* drawn per episode |
     | ``commanded_speed`` | None (off) | v* in (0, 1] m/s for every episode |
     | ``speed_weight`` | 20 | weight of the ``speed`` term |
+    | ``relative_speed_error`` | False | the ``speed`` term prices abs(v_f - v*) / v* instead |
 
     ## Fluid randomization (domain randomization, analytic physics)
     At every reset each robot draws its fluid coefficients from its episode generator (after

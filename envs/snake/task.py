@@ -140,6 +140,7 @@ class SnakeTaskConfig:
     on_path_weight: float = 0.0  # per second, times exp(-(p_y / on_path_width)^2)
     on_path_width: float = 0.05  # [m]
     speed_weight: float = 20.0  # per (m/s) of abs(v_along - v*) per second; with a command only
+    relative_speed_error: bool = False  # the speed term prices abs(v_along - v*) / v* instead
     divergence_penalty: float = 10.0
     corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
 
@@ -171,7 +172,12 @@ class SnakeTaskConfig:
                 get_scenario(self.scenario)
             except ValueError as err:
                 raise ValueError(f"scenario: {err}") from None
-        for name in ("modulate_frequency", "modulate_amplitude", "modulate_wave"):
+        for name in (
+            "modulate_frequency",
+            "modulate_amplitude",
+            "modulate_wave",
+            "relative_speed_error",
+        ):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false (got {getattr(self, name)!r})")
         check_number("alpha_deg", self.alpha_deg, 0.0, 90.0, optional=True)
@@ -819,9 +825,10 @@ class SnakePathTask(PathTask):
             else zeros,
         }
         if self.speed_commanded:
-            terms["speed"] = (-cfg.speed_weight * dt) * np.abs(
-                self.filtered_speed - self.commanded_speed
-            )
+            error = np.abs(self.filtered_speed - self.commanded_speed)
+            if cfg.relative_speed_error:
+                error = error / self.commanded_speed
+            terms["speed"] = (-cfg.speed_weight * dt) * error
         return terms
 
     def observe(self, m: dict[str, np.ndarray]) -> np.ndarray:
