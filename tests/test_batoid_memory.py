@@ -241,3 +241,21 @@ def test_the_estimate_switch_margin_delays_the_estimates_legs_only():
     assert confirmed.max() >= 2  # the estimate did switch, later
     with pytest.raises(ValueError, match="estimate_switch_margin"):
         BatoidWaypointEnv(estimate_switch_margin=-0.1)
+
+
+def test_a_margin_off_the_normal_line_shrinks_the_circle_only():
+    """``margin_on_line=False``: the normal line switches where the truth's does, while the
+    circle is still ``acceptance_radius - switch_margin``."""
+    course = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]])
+    tracker = CourseBatch(1, 0.5, 0.2, margin_on_line=False)
+    tracker.set_course(0, course)
+    tracker.update(np.array([[4.65, 0.3]]))  # 0.46 m from the waypoint: in the truth's circle
+    assert tracker.segment[0] == 0
+    tracker.update(np.array([[4.75, 0.1]]))  # 0.27 m: inside the shrunk circle
+    assert tracker.segment[0] == 1
+    tracker = CourseBatch(1, 0.5, 0.2, margin_on_line=False)
+    tracker.set_course(0, course)
+    tracker.update(np.array([[5.01, -2.0]]))  # past the line, far from the circle
+    assert tracker.segment[0] == 1
+    with pytest.raises(ValueError, match="estimate_margin_on_line"):
+        BatoidWaypointEnv(estimate_margin_on_line="no")

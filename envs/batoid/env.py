@@ -77,6 +77,7 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``sensors`` | False (default), True, {SensorConfig field: value} | sensing off / on with the defaults / on with overrides |
     | ``estimator`` | ``"ekf"`` | the state estimator under sensing |
     | ``estimate_switch_margin`` | 0 (default) or a margin [m] | the estimate's legs switch only this far past a waypoint's normal line or this much inside its acceptance circle (``switch_margin`` of :class:`envs.common.path.CourseBatch`), so that the true robot has switched too; the truth's rule is unchanged |
+    | ``estimate_margin_on_line`` | True (default), False | False: the margin shrinks the acceptance circle only, and the normal line switches as the truth's does |
     | ``actuator_errors`` | None (default), True, False | the 4 % / 8 % gait errors of Cloitre 2013; None: on with sensing, off without |
 
     ## Rewards

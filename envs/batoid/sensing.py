@@ -40,13 +40,14 @@ class SensedState:
         dt: float,
         acceptance_radius: float,
         switch_margin: float = 0.0,
+        margin_on_line: bool = True,
     ) -> None:
         b = sim.batch_size
         self.sim = sim
         self.sensors = SensorModel(config, b, control_period)
         self.ekf = BatoidEKF(b, control_period, config, None, sim.body, sim.thrust_map, dt)
         self._dt = dt
-        self.courses = CourseBatch(b, acceptance_radius, switch_margin)
+        self.courses = CourseBatch(b, acceptance_radius, switch_margin, margin_on_line)
         self.measurements: Measurements | None = None
 
     def use_filter(

@@ -85,6 +85,7 @@ class BatoidTaskConfig:
     # [m] under sensing: the estimate's legs switch only this far past a waypoint's normal
     # line (or this much inside its acceptance circle), 0: the true course's rule
     estimate_switch_margin: float = 0.0
+    estimate_margin_on_line: bool = True  # False: the margin shrinks the circle only
     # Episode end.
     max_episode_seconds: float | None = None  # None: 60 s + 10 s per metre of course
     corridor_half_width: float = 5.0  # [m] of |cross-track|
@@ -120,7 +121,7 @@ class BatoidTaskConfig:
             raise ValueError(
                 f"flapper_form must be one of {FLAPPER_FORMS} (got {self.flapper_form!r})"
             )
-        for name in ("cross_track_integral", "fin_error_estimate"):
+        for name in ("cross_track_integral", "fin_error_estimate", "estimate_margin_on_line"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be true or false (got {getattr(self, name)!r})")
         for name in ("actuator_errors", "random_start"):
@@ -406,6 +407,7 @@ class BatoidWaypointTask(PathTask):
                 config.dt,
                 config.acceptance_radius,
                 config.estimate_switch_margin,
+                config.estimate_margin_on_line,
             )
         self._sensor_seeds: list = []
         # The true robot's trail (position and leg per step) for the corner metrics.

@@ -80,13 +80,17 @@ class CourseBatch:
     so the per-step queries are a few vectorized lookups.
 
     ``switch_margin`` [m] (default 0) makes the switch wait: the normal line is passed only
-    ``switch_margin`` beyond it, and the circle shrinks to ``acceptance_radius - switch_margin``
-    (none if that is negative). A tracker on an estimated position uses it so that the true
-    robot has switched too (docs/sensing.md#the-sensing-env).
+    ``switch_margin`` beyond it (unless ``margin_on_line`` is False), and the circle shrinks to
+    ``acceptance_radius - switch_margin`` (none if that is negative). A tracker on an estimated
+    position uses it so that the true robot has switched too (docs/sensing.md#the-sensing-env).
     """
 
     def __init__(
-        self, batch_size: int, acceptance_radius: float, switch_margin: float = 0.0
+        self,
+        batch_size: int,
+        acceptance_radius: float,
+        switch_margin: float = 0.0,
+        margin_on_line: bool = True,
     ) -> None:
         if acceptance_radius <= 0:
             raise ValueError(f"acceptance_radius must be > 0 (got {acceptance_radius})")
@@ -95,6 +99,7 @@ class CourseBatch:
         self.batch_size = batch_size
         self.acceptance_radius = acceptance_radius
         self.switch_margin = switch_margin
+        self.line_margin = switch_margin if margin_on_line else 0.0
         self._rows = np.arange(batch_size)
         self.n_segments = np.ones(batch_size, dtype=np.int64)
         self.segment = np.zeros(batch_size, dtype=np.int64)
@@ -174,7 +179,7 @@ class CourseBatch:
             along, _, _, length = self.errors(position)
             offset = position - self.target()
             inside = (offset[:, 0] ** 2 + offset[:, 1] ** 2 <= radius**2) & (radius >= 0)
-            reached = ((along >= length + self.switch_margin) | inside) & ~self.completed
+            reached = ((along >= length + self.line_margin) | inside) & ~self.completed
             if not reached.any():
                 return newly
             last = self.segment + 1 == self.n_segments
