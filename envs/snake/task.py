@@ -609,11 +609,14 @@ class SnakePathTask(PathTask):
         self._profile = amplitude_profile(self.gait.kind, n)  # g(i, n) of RAM (17)
         self.alpha = np.full(num_envs, self.gait.alpha)  # commanded amplitude [rad]
         self._nominal = nominal_action(config)
-        # The gait actions after the offsets, filtered (normalized), and the filter's gain.
+        # The gait actions after the offsets; with a gait time constant, their filtered values
+        # (normalized) and the filter's gain (None without one: the actions pass as sent).
         self._gait_start = offset_actions(config)
-        self._gait_actions = np.tile(self._nominal[self._gait_start :], (num_envs, 1))
         tau = config.gait_time_constant
-        self._gait_gain = -math.expm1(-config.control_period / tau) if tau else 1.0
+        self._gait_actions = (
+            np.tile(self._nominal[self._gait_start :], (num_envs, 1)) if tau else None
+        )
+        self._gait_gain = -math.expm1(-config.control_period / tau) if tau else None
         action_dim = len(self._nominal)
         self.speed_commanded = config.speed_commanded  # read every step
         full, layout, self._observed_columns = config._observation_selection()
@@ -694,7 +697,8 @@ class SnakePathTask(PathTask):
     def reset_commands(self, indices: np.ndarray) -> None:
         self.sim.set_gait(self.gait, indices)
         self.prev_action[indices] = self._nominal
-        self._gait_actions[indices] = self._nominal[self._gait_start :]  # the filter's start
+        if self._gait_actions is not None:
+            self._gait_actions[indices] = self._nominal[self._gait_start :]  # the filter's start
         self._command(self.prev_action, filter_step=False)  # the others' filters stay
 
     # ---- the step's hooks --------------------------------------------------------------------
@@ -709,7 +713,7 @@ class SnakePathTask(PathTask):
         else:
             self.sim.set_joint_offset(actions[:, : self.params.n - 1] * self.joint_offset_max)
         start = self._gait_start
-        if self._gait_gain == 1.0:  # no filter: the actions as sent
+        if self._gait_actions is None:  # no filter: the actions as sent
             gait = actions[:, start:]
         else:
             if filter_step:
