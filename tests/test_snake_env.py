@@ -454,6 +454,41 @@ def test_relative_speed_error_divides_the_speed_term_by_the_command():
     assert any(r["reward_terms"]["speed"] < 0 for r in relative)
 
 
+SPEED_INTEGRAL_FIELDS = ["cross_track_error", "commanded_speed", "filtered_path_speed"]
+
+
+def test_speed_error_integral_sums_the_relative_error_weighted_near_the_path():
+    """The field sums (v_f - v*) / v* b^2 / (b^2 + p_y^2) dt from 0 at reset (v_f and p_y at
+    each step's end): the time lost on the path, little of it on the way in from 1 m off; the
+    other fields are those of the env without it."""
+    kwargs = {**COMMAND, "modulate_frequency": True, "start_offset_range": (1.0, 1.0)}
+    fields = [*SPEED_INTEGRAL_FIELDS, "speed_error_integral"]
+    env, obs, infos = _episode({**kwargs, "observation_fields": fields}, seed=2, steps=80)
+    _, plain, _ = _episode(
+        {**kwargs, "observation_fields": SPEED_INTEGRAL_FIELDS}, seed=2, steps=80
+    )
+    np.testing.assert_array_equal(obs[:, :-1], plain)
+    layout = env.observation_layout
+    assert layout.value(obs[0], "speed_error_integral") == 0.0
+    expected, unweighted = 0.0, 0.0
+    for k, info in enumerate(infos):
+        error = info["filtered_path_speed"] / info["commanded_speed"] - 1.0
+        cross = info["cross_track_error"]
+        expected += 0.1 * error * 0.01 / (0.01 + cross * cross)
+        unweighted += 0.1 * error
+        value = layout.value(obs[k + 1], "speed_error_integral")[0]
+        assert value == pytest.approx(expected, rel=1e-5, abs=1e-6)
+    assert expected < 0.0  # started at rest: slower than v* so far
+    assert abs(expected) < 0.1 * abs(unweighted)  # p_y >= ~0.5 m on the way in
+
+
+def test_speed_error_integral_without_a_commanded_speed_fails_clearly():
+    with pytest.raises(ValueError, match="speed_error_integral needs a commanded speed"):
+        SnakePathFollowingEnv(observation_fields=["cross_track_error", "speed_error_integral"])
+    with pytest.raises(ValueError, match="speed_integral_band"):
+        SnakePathFollowingEnv(**COMMAND, speed_integral_band=0.0)
+
+
 def test_filtered_speed_is_steady_where_the_raw_speed_oscillates():
     """Why the filter: with the reference gait held on the path, the per-step along-path speed
     swings by more than 5 % (the track's tolerance) around its mean; the filtered one by < 2 %."""

@@ -25,6 +25,18 @@ MODES = {
         "modulate_amplitude": True,
         "commanded_speed_range": [0.05, 0.12],
     },
+    "speed integral": {
+        "action_mode": "gait",
+        "modulate_frequency": True,
+        "commanded_speed_range": [0.05, 0.12],
+        "observation_fields": [
+            "cross_track_error",
+            "heading_error",
+            "commanded_speed",
+            "filtered_path_speed",
+            "speed_error_integral",
+        ],
+    },
     "joint offsets": {"action_mode": "joint"},
     "integral": {
         "observation_fields": [

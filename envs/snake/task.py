@@ -47,6 +47,9 @@ CROSS_TRACK_SCALE = 1.0  # [m]
 JOINT_RATE_SCALE = 2.0  # [rad/s]
 VELOCITY_SCALE = 0.2  # [m/s]
 CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
+SPEED_INTEGRAL = "speed_error_integral"  # likewise (with a commanded speed)
+SPEED_INTEGRAL_SCALE = 2.0  # [s]
+SPEED_INTEGRAL_LIMIT = OBSERVATION_BOUND * SPEED_INTEGRAL_SCALE  # [s]
 
 ACTION_MODES = ("gait", "joint")
 WAVE_ACTIONS = 3  # with modulate_wave: delta, amplitude taper, lag taper
@@ -109,8 +112,12 @@ class SnakeTaskConfig:
     # ("cross_track_integral", integral LOS's information) exists only when named here; it
     # integrates p_y b^2 / (b^2 + p_y^2), b = cross_track_integral_band: p_y near the path,
     # at most b / 2 per second far from it (integral LOS's anti-windup).
+    # With a commanded speed, "speed_error_integral" (also only when named) integrates the
+    # relative speed error (v_f - v*) / v* weighted by b^2 / (b^2 + p_y^2),
+    # b = speed_integral_band: the time lost or gained on the path, not on the way to it.
     observation_fields: tuple[str, ...] | None = None
     cross_track_integral_band: float = 0.3  # [m]
+    speed_integral_band: float = 0.1  # [m]
     # Path and starts.
     path_angle_deg: float = 0.0
     path_offset: float = 0.0  # [m], along the path's left normal
@@ -217,6 +224,7 @@ class SnakeTaskConfig:
             "convergence_band",
             "on_path_width",
             "cross_track_integral_band",
+            "speed_integral_band",
         )
         require_numbers(self, positive, 0.0, strict=True)
         weights = (
@@ -277,11 +285,17 @@ class SnakeTaskConfig:
         columns it keeps of the full one (None: all)."""
         if isinstance(self.observation_fields, str):
             raise ValueError("observation_fields must be a list of field names")
+        if self.integrates_speed_error and not self.speed_commanded:
+            raise ValueError(
+                f"observation_fields: {SPEED_INTEGRAL} needs a commanded speed "
+                "(commanded_speed_range or commanded_speed)"
+            )
         full = observation_layout(
             self.snake_params().n,
             action_mirror(self),
             self.speed_commanded,
             cross_track_integral=self.integrates_cross_track,
+            speed_error_integral=self.integrates_speed_error,
         )
         if self.observation_fields is None:
             return full, full, None
@@ -298,6 +312,12 @@ class SnakeTaskConfig:
     def integrates_cross_track(self) -> bool:
         """Whether the observation carries the integral of p_y (named in observation_fields)."""
         return self.observation_fields is not None and CROSS_INTEGRAL in self.observation_fields
+
+    @property
+    def integrates_speed_error(self) -> bool:
+        """Whether the observation carries the speed error's integral (named in
+        observation_fields)."""
+        return self.observation_fields is not None and SPEED_INTEGRAL in self.observation_fields
 
     @property
     def speed_commanded(self) -> bool:
@@ -352,11 +372,12 @@ def observation_layout(
     action_mirror: tuple[int, ...],
     commanded_speed: bool = False,
     cross_track_integral: bool = False,
+    speed_error_integral: bool = False,
 ) -> ObservationLayout:
     """The observation of ``SnakePathFollowing-v0`` for n links and actions whose mirror
     signs are ``action_mirror`` (:func:`action_mirror`); ``commanded_speed``: with the two
     fields of a commanded path speed at the end; ``cross_track_integral``: with the integral
-    of p_y last.
+    of p_y after them; ``speed_error_integral``: with the speed error's integral last.
 
     Each field declares its mirror image (``ObservationField.mirror``): reflected about the
     path, p_y, theta_bar, the joint angles and rates, the cross velocity and the integral
@@ -443,6 +464,20 @@ def observation_layout(
                     )
                 ]
                 if cross_track_integral
+                else []
+            ),
+            *(
+                [
+                    F(
+                        SPEED_INTEGRAL,
+                        1,
+                        scale=SPEED_INTEGRAL_SCALE,
+                        unit="s",
+                        description="integral of (v_f - v*) / v* b^2 / (b^2 + p_y^2), b the band",
+                        mirror=(1,),
+                    )
+                ]
+                if speed_error_integral
                 else []
             ),
         ]
@@ -631,6 +666,12 @@ class SnakePathTask(PathTask):
         self.integrates_cross_track = config.integrates_cross_track
         self.cross_integral = np.zeros(num_envs)
         self._integral_column = full[CROSS_INTEGRAL].start if self.integrates_cross_track else 0
+        # The speed error's integral per robot (with the speed_error_integral field).
+        self.integrates_speed_error = config.integrates_speed_error
+        self.speed_integral = np.zeros(num_envs)
+        self._speed_integral_column = (
+            full[SPEED_INTEGRAL].start if self.integrates_speed_error else 0
+        )
         self._speed_column = full["commanded_speed"].start if self.speed_commanded else 0
         self.random_starts = RandomStarts(
             tuple(config.start_offset_range),
@@ -692,6 +733,7 @@ class SnakePathTask(PathTask):
             else:
                 self.commanded_speed[index] = rng.uniform(*cfg.commanded_speed_range)
             self.filtered_speed[index] = 0.0  # at rest
+            self.speed_integral[index] = 0.0
             self._along[index] = self.path.to_frame(self.sim.position[index])[0]
 
     def reset_commands(self, indices: np.ndarray) -> None:
@@ -746,10 +788,12 @@ class SnakePathTask(PathTask):
         average of this step's mean along-path speed with the time constant of one gait period
         2 pi / omega (docs/tasks.md#gait-modulation). With the cross_track_integral field: the
         integral of p_y b^2 / (b^2 + p_y^2), b the band, with p_y at the step's end, held within
-        +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). A straight path has no
-        course to end."""
-        if self.integrates_cross_track:
+        +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). With the speed_error_integral
+        field: the integral of (v_f - v*) / v* b^2 / (b^2 + p_y^2), b = speed_integral_band,
+        held within +-SPEED_INTEGRAL_LIMIT. A straight path has no course to end."""
+        if self.integrates_cross_track or self.integrates_speed_error:
             cross = (self.sim.position - self._path[:2]) @ self._normal
+        if self.integrates_cross_track:
             integrate_cross_track(
                 self.cross_integral,
                 cross,
@@ -762,6 +806,16 @@ class SnakePathTask(PathTask):
             self._along = along
             gain = -np.expm1(-self.control_period * self.sim.omega / (2.0 * math.pi))
             self.filtered_speed += gain * (speed - self.filtered_speed)
+        if self.integrates_speed_error:
+            band2 = self.config.speed_integral_band**2
+            error = self.filtered_speed / self.commanded_speed - 1.0
+            self.speed_integral += (self.control_period * band2) * error / (band2 + cross * cross)
+            np.clip(
+                self.speed_integral,
+                -SPEED_INTEGRAL_LIMIT,
+                SPEED_INTEGRAL_LIMIT,
+                self.speed_integral,
+            )
         return self._no_robot
 
     def exceeds_limits(self, m: dict[str, np.ndarray]) -> np.ndarray:
@@ -778,6 +832,8 @@ class SnakePathTask(PathTask):
             obs[:, self._speed_column + 1] = self.filtered_speed / VELOCITY_SCALE
         if self.integrates_cross_track:
             obs[:, self._integral_column] = self.cross_integral / CROSS_INTEGRAL_SCALE
+        if self.integrates_speed_error:
+            obs[:, self._speed_integral_column] = self.speed_integral / SPEED_INTEGRAL_SCALE
         out = np.empty((self.num_envs, 6))
         _measure_and_observe(
             position,
