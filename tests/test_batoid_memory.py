@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from baselines.lqr import LQRPolicy
+from envs.batoid.dynamics import X, Y
 from envs.batoid.env import BatoidWaypointEnv
 from envs.common.path import CourseBatch
 from envs.common.task import CROSS_INTEGRAL_LIMIT
@@ -259,3 +260,43 @@ def test_a_margin_off_the_normal_line_shrinks_the_circle_only():
     assert tracker.segment[0] == 1
     with pytest.raises(ValueError, match="estimate_margin_on_line"):
         BatoidWaypointEnv(estimate_margin_on_line="no")
+
+
+def test_a_per_robot_margin_switches_each_robot_by_its_own():
+    """``set_margin`` with one margin per robot: at the same point 0.3 m from the waypoint,
+    the robot with no margin switches and the one with 0.3 m (circle 0.2 m) does not."""
+    course = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]])
+    tracker = CourseBatch(2, 0.5)
+    for i in range(2):
+        tracker.set_course(i, course)
+    tracker.set_margin(np.array([0.0, 0.3]))
+    tracker.update(np.array([[4.75, 0.17], [4.75, 0.17]]))
+    np.testing.assert_array_equal(tracker.segment, [1, 0])
+
+
+def test_the_margin_in_sigmas_is_the_base_plus_k_times_the_estimates_worst_axis_sigma():
+    """With ``estimate_margin_sigmas`` k, after every step the estimate's tracker has the
+    margin base + k sigma, sigma the square root of the position covariance's largest
+    eigenvalue; the truth's rule and the rewards are those of the fixed base margin."""
+    kwargs = {"course": "square", "sensors": True, "estimate_switch_margin": 0.05}
+    env = BatoidWaypointEnv(estimate_margin_sigmas=2.0, **kwargs)
+    fixed = BatoidWaypointEnv(**kwargs)
+    obs, _ = env.reset(seed=2)
+    fixed.reset(seed=2)
+    lqr = LQRPolicy(env)
+    margins = []
+    for _ in range(120):
+        action = lqr.act(obs)
+        obs, reward, *_ = env.step(action)
+        assert fixed.step(action)[1] == reward
+        sensed = env.task.sensed
+        position_covariance = sensed.ekf.covariance[0][np.ix_([X, Y], [X, Y])]
+        sigma = math.sqrt(np.linalg.eigvalsh(position_covariance)[-1])
+        assert sensed.courses.switch_margin[0] == pytest.approx(0.05 + 2.0 * sigma, rel=1e-9)
+        margins.append(sensed.courses.switch_margin[0])
+    # From the first fix's sigma (the GPS noise, 0.5 m) down to the filter's ~0.06-0.15 m.
+    assert margins[0] == pytest.approx(0.05 + 2.0 * 0.5, abs=0.01)
+    assert 0.15 < margins[-1] < 0.4
+    assert fixed.task.sensed.courses.switch_margin == 0.05
+    with pytest.raises(ValueError, match="estimate_margin_sigmas"):
+        BatoidWaypointEnv(estimate_margin_sigmas=-1.0)

@@ -41,6 +41,7 @@ class SensedState:
         acceptance_radius: float,
         switch_margin: float = 0.0,
         margin_on_line: bool = True,
+        margin_sigmas: float = 0.0,
     ) -> None:
         b = sim.batch_size
         self.sim = sim
@@ -48,6 +49,8 @@ class SensedState:
         self.ekf = BatoidEKF(b, control_period, config, None, sim.body, sim.thrust_map, dt)
         self._dt = dt
         self.courses = CourseBatch(b, acceptance_radius, switch_margin, margin_on_line)
+        # The margin's part that scales with the estimate's uncertainty (0: a fixed margin).
+        self._base_margin, self._margin_sigmas = switch_margin, margin_sigmas
         self.measurements: Measurements | None = None
 
     def use_filter(
@@ -89,6 +92,9 @@ class SensedState:
         sim = self.sim
         self.measurements = self.sensors.measure(sim.state, sim.acceleration, *sim.achieved_gait)
         self.ekf.update(self.measurements)
+        if self._margin_sigmas:
+            margin = self._base_margin + self._margin_sigmas * self.position_sigma
+            self.courses.set_margin(margin)
         self.courses.update(self.position)
 
     def _merge(self, meas: Measurements, indices: np.ndarray) -> None:
@@ -106,6 +112,14 @@ class SensedState:
     @property
     def position(self) -> np.ndarray:
         return self.ekf.mean[:, [X, Y]]
+
+    @property
+    def position_sigma(self) -> np.ndarray:
+        """The estimate's position standard deviation along its worst axis [m], (B,): the
+        square root of the largest eigenvalue of the filter's 2x2 position covariance."""
+        p = self.ekf.covariance
+        a, c, b = p[:, X, X], p[:, Y, Y], p[:, X, Y]
+        return np.sqrt(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b))
 
     @property
     def covariance_trace(self) -> np.ndarray:

@@ -86,6 +86,8 @@ class BatoidTaskConfig:
     # line (or this much inside its acceptance circle), 0: the true course's rule
     estimate_switch_margin: float = 0.0
     estimate_margin_on_line: bool = True  # False: the margin shrinks the circle only
+    # k > 0: the margin grows by k times the estimate's position sigma (worst axis) per step
+    estimate_margin_sigmas: float = 0.0
     # Episode end.
     max_episode_seconds: float | None = None  # None: 60 s + 10 s per metre of course
     corridor_half_width: float = 5.0  # [m] of |cross-track|
@@ -147,6 +149,7 @@ class BatoidTaskConfig:
         check_number("max_amplitude_deg", self.max_amplitude_deg, 0.0, 89.0, True)
         check_range("frequency_range_hz", self.frequency_range_hz, 0.0, strict=True)
         check_number("estimate_switch_margin", self.estimate_switch_margin, 0.0, 10.0)
+        check_number("estimate_margin_sigmas", self.estimate_margin_sigmas, 0.0, 10.0)
         check_number("control_period", self.control_period, 0.0, MAX_CONTROL_PERIOD, True)
         check_number("dt", self.dt, MIN_INTEGRATION_STEP, self.control_period)
         check_number(
@@ -408,6 +411,7 @@ class BatoidWaypointTask(PathTask):
                 config.acceptance_radius,
                 config.estimate_switch_margin,
                 config.estimate_margin_on_line,
+                config.estimate_margin_sigmas,
             )
         self._sensor_seeds: list = []
         # The true robot's trail (position and leg per step) for the corner metrics.

@@ -82,7 +82,8 @@ class CourseBatch:
     ``switch_margin`` [m] (default 0) makes the switch wait: the normal line is passed only
     ``switch_margin`` beyond it (unless ``margin_on_line`` is False), and the circle shrinks to
     ``acceptance_radius - switch_margin`` (none if that is negative). A tracker on an estimated
-    position uses it so that the true robot has switched too (docs/sensing.md#the-sensing-env).
+    position uses it so that the true robot has switched too (docs/sensing.md#the-sensing-env);
+    :meth:`set_margin` changes it per robot (a margin scaled by the estimate's uncertainty).
     """
 
     def __init__(
@@ -98,13 +99,18 @@ class CourseBatch:
             raise ValueError(f"switch_margin must be >= 0 (got {switch_margin})")
         self.batch_size = batch_size
         self.acceptance_radius = acceptance_radius
-        self.switch_margin = switch_margin
-        self.line_margin = switch_margin if margin_on_line else 0.0
+        self.margin_on_line = margin_on_line
+        self.set_margin(switch_margin)
         self._rows = np.arange(batch_size)
         self.n_segments = np.ones(batch_size, dtype=np.int64)
         self.segment = np.zeros(batch_size, dtype=np.int64)
         self.completed = np.zeros(batch_size, dtype=bool)
         self._resize(1)
+
+    def set_margin(self, switch_margin: float | np.ndarray) -> None:
+        """The switch margin [m] from now on: one for every robot, or one per robot (B,)."""
+        self.switch_margin = switch_margin
+        self.line_margin = switch_margin if self.margin_on_line else 0.0
 
     def _resize(self, n_segments: int) -> None:
         """Room for ``n_segments`` per robot (padding segments: zero length, no turn)."""
