@@ -478,8 +478,22 @@ def test_speed_error_integral_sums_the_relative_error_weighted_near_the_path():
         unweighted += 0.1 * error
         value = layout.value(obs[k + 1], "speed_error_integral")[0]
         assert value == pytest.approx(expected, rel=1e-5, abs=1e-6)
-    assert expected < 0.0  # started at rest: slower than v* so far
+    assert -2.0 < expected < 0.0  # started at rest: slower than v* so far, within the bound
     assert abs(expected) < 0.1 * abs(unweighted)  # p_y >= ~0.5 m on the way in
+
+
+def test_speed_error_integral_is_held_within_its_limit():
+    """Started on the path at rest the robot is slower than v* at first: the integral falls to
+    -speed_integral_limit and stays there, not below."""
+    kwargs = {
+        **COMMAND,
+        "start_offset_range": (0.0, 0.0),
+        "observation_fields": [*SPEED_INTEGRAL_FIELDS, "speed_error_integral"],
+        "speed_integral_limit": 0.3,
+    }
+    env, obs, _ = _episode(kwargs, seed=1, steps=30, actions=np.zeros(1))
+    values = env.observation_layout.value(obs, "speed_error_integral")[:, 0]
+    assert values.min() == pytest.approx(-0.3) and values[-1] == pytest.approx(-0.3)
 
 
 def test_speed_error_integral_without_a_commanded_speed_fails_clearly():
@@ -487,6 +501,8 @@ def test_speed_error_integral_without_a_commanded_speed_fails_clearly():
         SnakePathFollowingEnv(observation_fields=["cross_track_error", "speed_error_integral"])
     with pytest.raises(ValueError, match="speed_integral_band"):
         SnakePathFollowingEnv(**COMMAND, speed_integral_band=0.0)
+    with pytest.raises(ValueError, match="speed_integral_limit"):
+        SnakePathFollowingEnv(**COMMAND, speed_integral_limit=20.0)
 
 
 def test_filtered_speed_is_steady_where_the_raw_speed_oscillates():

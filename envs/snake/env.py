@@ -55,7 +55,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``commanded_speed`` (with a command) | second to last | commanded path speed v* | / 0.2 m/s |
     | ``filtered_path_speed`` (with a command) | last | CM speed along the path, filtered over one gait period (below) | / 0.2 m/s |
     | ``cross_track_integral`` (only when named in ``observation_fields``) | after the command | integral of p_y b^2 / (b^2 + p_y^2), b = ``cross_track_integral_band`` (0.3 m), within +-30 m s (``docs/envs.md#observations``) | / 3 m s |
-    | ``speed_error_integral`` (only when named, with a command) | last | integral of (v_f - v*) / v* b^2 / (b^2 + p_y^2), b = ``speed_integral_band`` (0.1 m), within +-20 s | / 2 s |
+    | ``speed_error_integral`` (only when named, with a command) | last | integral of (v_f - v*) / v* b^2 / (b^2 + p_y^2), b = ``speed_integral_band`` (0.1 m), within +-``speed_integral_limit`` (2 s) | / 1 s |
 
     ## Rewards
     Per step, summed; each term is in ``info["reward_terms"]``.
@@ -148,7 +148,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     ``delta_range_deg``, ``amplitude_taper_max_deg``, ``lag_taper_max_deg``,
     ``gait_time_constant``, ``phi0_max_deg``,
     ``joint_offset_max_deg``, ``control_period``), ``observation_fields`` (and
-    ``cross_track_integral_band``, ``speed_integral_band``), commanded speed
+    ``cross_track_integral_band``, ``speed_integral_band``, ``speed_integral_limit``), commanded speed
     (``commanded_speed_range``, ``commanded_speed``), path
     (``path_angle_deg``, ``path_offset``), starts (``scenario``, ``start_offset_range``,
     ``start_heading_max_deg``, ``current``, ``random_current_max``, ``random_current_min``), ends

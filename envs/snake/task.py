@@ -48,8 +48,7 @@ JOINT_RATE_SCALE = 2.0  # [rad/s]
 VELOCITY_SCALE = 0.2  # [m/s]
 CROSS_INTEGRAL = "cross_track_integral"  # the observation field, present only when named
 SPEED_INTEGRAL = "speed_error_integral"  # likewise (with a commanded speed)
-SPEED_INTEGRAL_SCALE = 2.0  # [s]
-SPEED_INTEGRAL_LIMIT = OBSERVATION_BOUND * SPEED_INTEGRAL_SCALE  # [s]
+SPEED_INTEGRAL_SCALE = 1.0  # [s]
 
 ACTION_MODES = ("gait", "joint")
 WAVE_ACTIONS = 3  # with modulate_wave: delta, amplitude taper, lag taper
@@ -114,10 +113,12 @@ class SnakeTaskConfig:
     # at most b / 2 per second far from it (integral LOS's anti-windup).
     # With a commanded speed, "speed_error_integral" (also only when named) integrates the
     # relative speed error (v_f - v*) / v* weighted by b^2 / (b^2 + p_y^2),
-    # b = speed_integral_band: the time lost or gained on the path, not on the way to it.
+    # b = speed_integral_band: the time lost or gained on the path, not on the way to it;
+    # held within +-speed_integral_limit (anti-windup: a value training episodes reach).
     observation_fields: tuple[str, ...] | None = None
     cross_track_integral_band: float = 0.3  # [m]
     speed_integral_band: float = 0.1  # [m]
+    speed_integral_limit: float = 2.0  # [s]
     # Path and starts.
     path_angle_deg: float = 0.0
     path_offset: float = 0.0  # [m], along the path's left normal
@@ -209,6 +210,8 @@ class SnakeTaskConfig:
         check_number("amplitude_taper_max_deg", self.amplitude_taper_max_deg, 0.0, 45.0)
         check_number("lag_taper_max_deg", self.lag_taper_max_deg, 0.0, 90.0)
         check_number("gait_time_constant", self.gait_time_constant, 0.0, 60.0)
+        limit = OBSERVATION_BOUND * SPEED_INTEGRAL_SCALE
+        check_number("speed_integral_limit", self.speed_integral_limit, 0.0, limit, True)
         if self.modulate_wave and self.physics == "mujoco":
             raise ValueError("modulate_wave needs physics='analytic'")
         if self.commanded_speed_range is not None:
@@ -790,7 +793,7 @@ class SnakePathTask(PathTask):
         integral of p_y b^2 / (b^2 + p_y^2), b the band, with p_y at the step's end, held within
         +-CROSS_INTEGRAL_LIMIT (docs/envs.md#observations). With the speed_error_integral
         field: the integral of (v_f - v*) / v* b^2 / (b^2 + p_y^2), b = speed_integral_band,
-        held within +-SPEED_INTEGRAL_LIMIT. A straight path has no course to end."""
+        held within +-speed_integral_limit. A straight path has no course to end."""
         if self.integrates_cross_track or self.integrates_speed_error:
             cross = (self.sim.position - self._path[:2]) @ self._normal
         if self.integrates_cross_track:
@@ -812,8 +815,8 @@ class SnakePathTask(PathTask):
             self.speed_integral += (self.control_period * band2) * error / (band2 + cross * cross)
             np.clip(
                 self.speed_integral,
-                -SPEED_INTEGRAL_LIMIT,
-                SPEED_INTEGRAL_LIMIT,
+                -self.config.speed_integral_limit,
+                self.config.speed_integral_limit,
                 self.speed_integral,
             )
         return self._no_robot
