@@ -39,15 +39,29 @@ CROSS_INTEGRAL_SCALE = 3.0  # [m s]
 CROSS_INTEGRAL_LIMIT = OBSERVATION_BOUND * CROSS_INTEGRAL_SCALE  # [m s]
 
 
+def integrate_near_path(
+    integral: np.ndarray,
+    value: np.ndarray,
+    cross: np.ndarray,
+    band: float,
+    period: float,
+    limit: float,
+) -> None:
+    """One step of an integral of ``value`` weighted by the distance to the path, in place:
+    I += T value b^2 / (b^2 + e^2), e the cross-track error, within +-limit: ~the integral of
+    the value near the path, little of it far away (docs/envs.md#observations)."""
+    band2 = band * band
+    integral += (period * band2) * value / (band2 + cross * cross)
+    np.clip(integral, -limit, limit, integral)
+
+
 def integrate_cross_track(
     integral: np.ndarray, cross: np.ndarray, band: float, period: float
 ) -> None:
     """One step of the cross-track integral, in place: I += T e b^2 / (b^2 + e^2), within
     +-CROSS_INTEGRAL_LIMIT (integral LOS's soft anti-windup: ~the integral of e near the path,
     at most b / 2 per second far from it; docs/envs.md#observations)."""
-    band2 = band * band
-    integral += (period * band2) * cross / (band2 + cross * cross)
-    np.clip(integral, -CROSS_INTEGRAL_LIMIT, CROSS_INTEGRAL_LIMIT, integral)
+    integrate_near_path(integral, cross, cross, band, period, CROSS_INTEGRAL_LIMIT)
 
 
 # any() of a boolean array as a bare ufunc reduction (no Python-level wrapper: the single-robot

@@ -23,6 +23,7 @@ from envs.common.task import (
     OBSERVATION_BOUND,
     PathTask,
     integrate_cross_track,
+    integrate_near_path,
 )
 from envs.common.validation import check_number, check_overrides, check_range, require_numbers
 from envs.snake.gait import (
@@ -810,14 +811,13 @@ class SnakePathTask(PathTask):
             gain = -np.expm1(-self.control_period * self.sim.omega / (2.0 * math.pi))
             self.filtered_speed += gain * (speed - self.filtered_speed)
         if self.integrates_speed_error:
-            band2 = self.config.speed_integral_band**2
-            error = self.filtered_speed / self.commanded_speed - 1.0
-            self.speed_integral += (self.control_period * band2) * error / (band2 + cross * cross)
-            np.clip(
+            integrate_near_path(
                 self.speed_integral,
-                -self.config.speed_integral_limit,
+                self.filtered_speed / self.commanded_speed - 1.0,
+                cross,
+                self.config.speed_integral_band,
+                self.control_period,
                 self.config.speed_integral_limit,
-                self.speed_integral,
             )
         return self._no_robot
 
