@@ -309,8 +309,8 @@ class Config(_Strict):
                 )
         ppo = self.algo.ppo
         if self.algo.mirror_symmetric:
-            if self.algo.name != "ppo" or ppo.use_sde:
-                raise ValueError("algo.mirror_symmetric: only for PPO without gSDE")
+            if self.algo.name != "ppo":
+                raise ValueError("algo.mirror_symmetric: only for PPO")
             try:
                 self.env.mirror_signs()
             except ValueError as err:

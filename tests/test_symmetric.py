@@ -75,11 +75,13 @@ def test_the_mirrored_snake_sees_the_mirrored_observation(kwargs):
         assert reward[1] == pytest.approx(reward[0], rel=1e-6, abs=1e-9)
 
 
-def _mirror_config(**algo) -> Config:
+def _mirror_config(env_kwargs=None, **algo) -> Config:
     raw = load_config(ROOT / "configs" / "snake_current_ppo.yaml").model_dump()
     raw["env"]["n_envs"] = 4
+    raw["env"]["kwargs"].update(env_kwargs or {})
+    ppo = algo.pop("ppo", {})
     raw["algo"].update(mirror_symmetric=True, net_arch=[16, 16], **algo)
-    raw["algo"]["ppo"].update(n_steps=32, batch_size=64)
+    raw["algo"]["ppo"].update(n_steps=32, batch_size=64, **ppo)
     return Config.model_validate(raw)
 
 
@@ -107,6 +109,38 @@ def test_the_mirror_symmetric_policy_is_equivariant():
     assert mean.abs().max() > 1e-3  # not trivially zero
 
 
+def test_the_mirror_symmetric_gsde_noise_is_equivariant():
+    """With gSDE, one draw of the exploration matrix gives in the mirrored state the mirrored
+    noise (so also the mirrored std), the draws differ between robots and between draws, and
+    the log-probability is that of the Gaussian with the std the noise has."""
+    config = _mirror_config(MODES["gait modulation"], ppo={"use_sde": True})
+    venv = make_vec_env(config, seed=0)
+    model = build_model(config, venv)
+    venv.close()
+    policy = model.policy
+    obs_signs, action_signs = policy.observation_signs, policy.action_signs
+    assert (action_signs < 0).any() and (action_signs > 0).any()
+    obs = torch.randn(4, len(obs_signs))
+    with torch.no_grad():
+        policy.reset_noise(4)
+        direct = policy.get_distribution(obs)
+        noise = direct.sample() - direct.distribution.mean
+        std = direct.distribution.stddev
+        image = policy.get_distribution(obs * obs_signs)
+        mirrored_noise = image.sample() - image.distribution.mean
+        torch.testing.assert_close(mirrored_noise, noise * action_signs)
+        torch.testing.assert_close(image.distribution.stddev, std)
+        assert (noise[0] - noise[1]).abs().max() > 1e-4  # one matrix per robot
+        policy.reset_noise(4)
+        redrawn = policy.get_distribution(obs)
+        assert (redrawn.sample() - redrawn.distribution.mean - noise).abs().max() > 1e-4
+        # 20,000 draws of the matrix for one state: the noise has the std the log-prob uses
+        policy.reset_noise(20_000)
+        many = policy.get_distribution(obs[:1].expand(20_000, -1))
+        spread = (many.sample() - many.distribution.mean).std(dim=0)
+    torch.testing.assert_close(spread, std[0], rtol=0.03, atol=0.0)
+
+
 def test_mirrored_statistics_make_normalization_commute_with_the_mirror():
     """Fed one-sided observations, the mirrored running statistics still normalize the
     mirror image of an observation to the mirror image of its normalization."""
@@ -129,7 +163,7 @@ def test_mirrored_statistics_make_normalization_commute_with_the_mirror():
         (
             "snake_current_ppo",
             ["algo.name=sac"],
-            "algo.mirror_symmetric: only for PPO without gSDE",
+            "algo.mirror_symmetric: only for PPO",
         ),
         (
             "batoid_sensing_ppo",
