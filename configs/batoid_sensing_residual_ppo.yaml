@@ -9,22 +9,20 @@
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-#   courses-sensing:    completed 0.997 (299 of 300; LQR 0.85)     target 1: missed (1 run)
-#                       overshoot 0.57 [0.33, 0.81] x (0.52 vs 0.91 m)  <= 0.5: not resolved
-#                       energy 0.53 [0.48, 0.57] x (2.79 vs 5.30 J/m)   <= 0.9: met
-#                       time to finish 0.69 [0.65, 0.72] x (132 vs 192 s) <= 1: met
-#   randomized-sensing: completed 1.0 (LQR 0.95): met; overshoot 0.53 [0.43, 0.63] x: not
-#                       resolved; energy 0.51 [0.47, 0.55] x: met; time 0.62 [0.58, 0.65] x: met
-#   line, +-45 deg:     steady mean |e| 0.22 [0.18, 0.26] m (LQR 0.31 m)  < 0.1 m: missed
-# Retrained from the current code (2026-12-23) the five seeds differ from the shipped ones,
-# which came from other code or library versions (training itself is deterministic): 294 of
-# 300 named-course runs (seed 0 leaves the corridor 6 times), overshoot 0.51 [0.46, 0.56] x,
-# energy 0.53 x, time 0.68 x, random courses 100 of 100, line 0.22 m
+# (docs/sensing.md#twice-the-robots-per-update-five-seeds-not-kept, 64 robots per update):
+#   courses-sensing:    completed 299 of 300 (LQR 0.85)             target 1: missed (1 run)
+#                       overshoot 0.46 [0.39, 0.54] x (0.42 vs 0.91 m)  <= 0.5: not resolved
+#                       energy 0.55 [0.51, 0.60] x                      <= 0.9: met
+#                       time to finish 0.75 [0.72, 0.78] x (143 vs 192 s) <= 1: met
+#   randomized-sensing: completed 100 of 100 (LQR 0.95): met; overshoot 0.46 [0.37, 0.54] x: not
+#                       resolved; energy 0.56 [0.51, 0.62] x: met; time 0.68 [0.66, 0.71] x: met
+#   line, +-45 deg:     steady mean |e| 0.19 [0.11, 0.26] m (LQR 0.31 m)  < 0.1 m: missed
+# With 16 robots per update (the config until 2026-12-24) the retrained seeds finished 294 of 300
+# named-course runs at 0.51 [0.46, 0.56] x the overshoot, line 0.22 m
 # (docs/sensing.md#retrained-from-the-current-code).
-# Training: 370-430 s on 2 cores (seed 4: 428 s; two runs of the same env cost sharing them:
-# 370, 379 s), 761-772 s with three or four jobs sharing them (seeds 0-3). The energy
-# saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests on the
-# model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
+# Training: 212-251 s per seed on 2 cores with two runs sharing them (16 robots: 381-441 s).
+# The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
+# on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
   name: batoid_sensing_residual_ppo
   seed: 0
@@ -44,7 +42,7 @@ env:
     corridor_penalty: 50.0
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range
-  n_envs: 16
+  n_envs: 64                        # 64 robots per update: 0.55x the training time of 16, corners 0.46x (docs/sensing.md#twice-the-robots-per-update-five-seeds-not-kept)
   vectorization: native
   normalize:
     observation: true
@@ -54,7 +52,7 @@ algo:
   net_arch: [64, 64]
   ppo:
     n_steps: 256
-    batch_size: 512
+    batch_size: 2048
     n_epochs: 10
     learning_rate: 3.0e-4
     gamma: 0.995

@@ -17,7 +17,7 @@ env:
     energy_weight: 0.45
     cross_track_weight: 2.0
     corridor_penalty: 50.0
-  n_envs: 16
+  n_envs: 64
   vectorization: native
   normalize:
     observation: true
@@ -35,7 +35,7 @@ algo:
   ppo:
     learning_rate: 0.0003
     n_steps: 256
-    batch_size: 512
+    batch_size: 2048
     n_epochs: 10
     gamma: 0.995
     gae_lambda: 0.95
