@@ -9,7 +9,7 @@
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#twice-the-robots-per-update-five-seeds-not-kept, 64 robots per update):
+# (docs/sensing.md#more-robots-per-update-64-shipped, 64 robots per update):
 #   courses-sensing:    completed 299 of 300 (LQR 0.85)             target 1: missed (1 run)
 #                       overshoot 0.46 [0.39, 0.54] x (0.42 vs 0.91 m)  <= 0.5: not resolved
 #                       energy 0.55 [0.51, 0.60] x                      <= 0.9: met
@@ -42,7 +42,7 @@ env:
     corridor_penalty: 50.0
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range
-  n_envs: 64                        # 64 robots per update: 0.55x the training time of 16, corners 0.46x (docs/sensing.md#twice-the-robots-per-update-five-seeds-not-kept)
+  n_envs: 64                        # robots per update (16: 1.8x the training time; docs/sensing.md)
   vectorization: native
   normalize:
     observation: true
