@@ -1,7 +1,8 @@
 # PPO learns a correction to the LQR with tuned gains for the batoid under sensing (issue 12;
 # docs/sensing.md#a-residual-on-tuned-lqr): batoid_sensing_residual_ppo.yaml (with its earlier 16
-# robots per update) with the residual's base the LQR of baselines/tuned/sensing/lqr-tuned.json (design speed 0.22 m/s instead of the
-# thesis's 0.15; docs/controllers.md#batoid-under-sensing-lqr) on the EKF's estimate:
+# robots per update) with the residual's base the LQR of baselines/tuned/sensing/lqr-tuned.json
+# (design speed 0.22 m/s instead of the thesis's 0.15; docs/controllers.md#batoid-under-sensing-lqr)
+# on the EKF's estimate:
 #   action = clip(LQR_tuned(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
 # The gains file's path is relative to the repository root (read from there when the working
 # directory has no such file).
