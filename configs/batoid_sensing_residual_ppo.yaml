@@ -42,7 +42,7 @@ env:
     corridor_penalty: 50.0
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range
-  n_envs: 64                        # robots per update (16: 1.8x the training time, docs/sensing.md)
+  n_envs: 64                        # robots per update (16: 1.8x the training time)
   vectorization: native
   normalize:
     observation: true
