@@ -4,23 +4,24 @@
 # with the agent's action a correction added to LQR's on the same observation:
 #   action = clip(LQR(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
 # An untrained agent swims as LQR on the estimate does, so learning starts from the thesis's loop.
-# STATUS (seeds 0-4, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
+# STATUS (seeds 0-9, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
 # evaluated with evaluate.py --run RUN --suite courses-sensing --episodes 20 --no-baseline (and
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#more-robots-per-update-64-shipped, 64 robots per update):
-#   courses-sensing:    completed 299 of 300 (LQR 0.85)             target 1: missed (1 run)
-#                       overshoot 0.46 [0.39, 0.54] x (0.42 vs 0.91 m)  <= 0.5: not resolved
-#                       energy 0.55 [0.51, 0.60] x                      <= 0.9: met
-#                       time to finish 0.75 [0.72, 0.78] x (143 vs 192 s) <= 1: met
-#   randomized-sensing: completed 100 of 100 (LQR 0.95): met; overshoot 0.46 [0.37, 0.54] x: not
-#                       resolved; energy 0.56 [0.51, 0.62] x: met; time 0.68 [0.66, 0.71] x: met
-#   line, +-45 deg:     steady mean |e| 0.19 [0.11, 0.26] m (LQR 0.31 m)  < 0.1 m: missed
+# (docs/sensing.md#more-robots-per-update-64-shipped, 64 robots per update, ten seeds):
+#   courses-sensing:    completed 597 of 600 (LQR 0.85)             target 1: missed (3 runs)
+#                       overshoot 0.43 [0.38, 0.49] x (0.39 vs 0.91 m)  <= 0.5: met
+#                       energy 0.55 [0.53, 0.57] x                      <= 0.9: met
+#                       time to finish 0.77 [0.71, 0.82] x (147 vs 192 s) <= 1: met
+#   randomized-sensing: completed 197 of 200 (LQR 0.95): missed; overshoot 0.48 [0.43, 0.53] x:
+#                       not resolved; energy 0.56 [0.53, 0.58] x: met; time 0.69 [0.66, 0.72] x: met
+#   line, +-45 deg:     steady mean |e| 0.19 [0.16, 0.22] m (LQR 0.31 m)  < 0.1 m: missed
 # With 16 robots per update (the config until 2026-12-24) the retrained seeds finished 294 of 300
 # named-course runs at 0.51 [0.46, 0.56] x the overshoot, line 0.22 m
 # (docs/sensing.md#retrained-from-the-current-code).
-# Training: 212-251 s per seed on 2 cores with two runs sharing them (16 robots: 381-441 s).
+# Training: 212-251 s per seed on 2 cores with two runs sharing them (seeds 0-4; seeds 5-9
+# shared them with a third job: 292-480 s; 16 robots: 381-441 s).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
