@@ -31,9 +31,12 @@ grids).
         [--population 10] [--seed 0] [--family free|tapered|sinusoidal] [--out DIR]
 
 writes ``DIR/gait_optimize.json`` (``gait_optimize_FAMILY.json`` for the other families; per
-speed: the best wave, its speed, J/m and steady abs(p_y), and the J/m of the sweeps' fronts at
-that speed) and ``DIR/gait_optimize.png`` (the waves on the every-delta sweep's plane), and
-prints a progress line per generation.
+speed: the best wave and its decision vector, its speed, J/m and steady abs(p_y), and the J/m
+of the sweeps' fronts at that speed) and ``DIR/gait_optimize.png`` (the waves on the
+every-delta sweep's plane), and prints a progress line per generation.
+
+:class:`TaperedWaveLOS` holds the searched tapered waves as a controller: the wave for each
+commanded speed, interpolated between the searched speeds, with LOS steering (``los-wave``).
 """
 
 from __future__ import annotations
@@ -54,8 +57,10 @@ from scipy.optimize import differential_evolution
 from baselines.gait_sweep import (
     MAX_CROSS_TRACK,
     SECONDS,
+    CommandedGaitLOS,
     best_energy_per_metre,
     load_front,
+    normalized_action,
     plot,
 )
 from baselines.los import los_joint_offset
@@ -67,12 +72,15 @@ from envs.common.metrics import (
 from envs.snake.gait import joint_phases, tapered_wave
 from envs.snake.params import SnakeParams
 from envs.snake.simulator import SnakeSimulator
-from envs.snake.task import SnakeTaskConfig
+from envs.snake.task import SnakeTaskConfig, gait_action_indices, wave_action_index
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 SHIPPED_WAVES = DOCS / "gait_optimize.json"
 SHIPPED_TAPERED_WAVES = DOCS / "gait_optimize_tapered.json"
 SHIPPED_SINUSOIDAL_GAITS = DOCS / "gait_optimize_sinusoidal.json"
+# The tapered waves at five speeds spanning the wave track's commanded speeds (0.04-0.16 m/s):
+# the knots of TaperedWaveLOS's schedule (docs/controllers.md#los-with-the-searched-wave).
+SHIPPED_WAVE_SCHEDULE = DOCS / "gait_optimize_tapered_schedule.json"
 FRONTS = {"delta 40 deg": DOCS / "gait_sweep.json", "every delta": DOCS / "gait_sweep_delta.json"}
 FAMILIES = ("free", "tapered", "sinusoidal")
 SPEEDS = (0.045, 0.100, 0.155)  # [m/s]: the gait track's commanded speeds
@@ -97,6 +105,9 @@ class WaveResult:
     cross_track_m: float
     front_energy_per_m_j: dict[str, float]  # the sweeps' fronts at the commanded speed
     evaluations: int
+    # The family's decision vector, in the order of its bounds (degrees, omega in deg/s): for
+    # ``tapered`` alpha, amplitude taper, delta, lag taper, omega (the wave track's actions).
+    parameters: list[float]
 
 
 def measure_waves(
@@ -314,7 +325,50 @@ def optimize(
         float(best["cross_track"][0]),
         fronts,
         evaluations,
+        [round(float(v), 3) for v in result.x],
     )
+
+
+class TaperedWaveLOS(CommandedGaitLOS):
+    """LOS steering with the searched tapered wave for the commanded speed, held open loop.
+
+    The wave's five parameters (alpha, amplitude taper, delta, lag taper, omega) are
+    interpolated linearly in v* between the speeds of a ``--family tapered`` search
+    (``schedule``, default the shipped five knots over 0.04-0.16 m/s) and held at the end
+    knots beyond them. The env must also shape the wave (``modulate_wave``, as
+    ``configs/snake_wave_ppo.yaml``) with the wave inside its ranges."""
+
+    def __init__(self, env=None, schedule: str | Path = SHIPPED_WAVE_SCHEDULE, config=None):
+        super().__init__(env, config)
+        if not self.config.modulate_wave:
+            raise ValueError("TaperedWaveLOS needs an env with modulate_wave (the wave's shape)")
+        document = json.loads(Path(schedule).read_text())
+        if document["settings"]["family"] != "tapered":
+            raise ValueError(f"{schedule} is not a search of the tapered family")
+        rows = sorted(document["results"], key=lambda r: r["commanded_speed_m_s"])
+        self.speeds = np.array([r["commanded_speed_m_s"] for r in rows])
+        self.parameters = np.array([r["parameters"] for r in rows])  # (knots, 5) [deg, deg/s]
+        omega, alpha = gait_action_indices(self.config)
+        wave = wave_action_index(self.config)
+        self.indices = (alpha, wave + 1, wave, wave + 2, omega)  # in the family's order
+
+    def gait_actions(self, speed: float) -> dict[int, float]:
+        c = self.config
+        alpha, a_taper, delta, l_taper, omega = (
+            float(np.interp(speed, self.speeds, column)) for column in self.parameters.T
+        )
+        a_max, l_max = c.amplitude_taper_max_deg, c.lag_taper_max_deg
+        actions = (
+            normalized_action(alpha, c.alpha_range_deg, "alpha_range_deg", speed),
+            normalized_action(a_taper, (-a_max, a_max), "amplitude_taper_max_deg", speed),
+            normalized_action(delta, c.delta_range_deg, "delta_range_deg", speed),
+            normalized_action(l_taper, (-l_max, l_max), "lag_taper_max_deg", speed),
+            normalized_action(omega, c.omega_range_deg_s, "omega_range_deg_s", speed),
+        )
+        return dict(zip(self.indices, actions, strict=True))
+
+    def __repr__(self) -> str:
+        return f"{self.los!r} + the searched tapered wave for v*"
 
 
 def plot_waves(results: list[dict], path: str | Path, family: str = "free") -> None:

@@ -317,58 +317,77 @@ def gait_for_speed(
     return best
 
 
-class SweepGaitLOS:
-    """The classical answer as a policy: LOS steering (baselines/los.py, paper gains) with the
-    sweep's cheapest gait for the episode's commanded speed (:func:`gait_for_speed`, the env's
-    gait family), read from the observation (``commanded_speed``) and held open loop.
+class CommandedGaitLOS:
+    """LOS steering (baselines/los.py, paper gains) with a gait chosen for the episode's
+    commanded speed, read from the observation (``commanded_speed``) and held open loop.
+    Subclasses choose the gait: :meth:`gait_actions` maps a speed to {action index: action}.
 
     The env must carry a commanded speed and modulate omega and alpha
-    (``modulate_frequency``, ``modulate_amplitude``), with the chosen gait inside its
-    ``omega_range_deg_s`` and ``alpha_range_deg`` (as ``configs/snake_gait_ppo.yaml``)."""
+    (``modulate_frequency``, ``modulate_amplitude``), as ``configs/snake_gait_ppo.yaml``."""
 
-    def __init__(self, env=None, sweep: str | Path = SHIPPED_SWEEP, config=None) -> None:
+    def __init__(self, env=None, config=None) -> None:
         config = config if config is not None else env.unwrapped.config
+        name = type(self).__name__
         if not (config.speed_commanded and config.modulate_frequency and config.modulate_amplitude):
             raise ValueError(
-                "SweepGaitLOS needs an env with a commanded speed, modulate_frequency and "
+                f"{name} needs an env with a commanded speed, modulate_frequency and "
                 "modulate_amplitude (e.g. configs/snake_gait_ppo.yaml)"
             )
         self.los = LOSPolicy(env, config=config)
         self.config = config
-        self.points = json.loads(Path(sweep).read_text())["points"]
         self.layout = config.observation_layout()
         if "commanded_speed" not in self.layout:
-            raise ValueError("SweepGaitLOS reads the observation field commanded_speed")
-        self.omega_index, self.alpha_index = gait_action_indices(config)
-        self._gaits: dict[float, tuple[float, float]] = {}
+            raise ValueError(f"{name} reads the observation field commanded_speed")
+        self._gaits: dict[float, dict[int, float]] = {}
+
+    def gait_actions(self, speed: float) -> dict[int, float]:
+        """{action index: action in [-1, 1]} of the gait held at commanded speed ``speed``."""
+        raise NotImplementedError
 
     def reset(self) -> None:
         self.los.reset()
-
-    def _gait_action(self, speed: float) -> tuple[float, float]:
-        """(omega action, alpha action) of the gait for ``speed``, cached per speed."""
-        if speed not in self._gaits:
-            alpha, omega, _ = gait_for_speed(
-                speed, self.points, self.config.gait_kind, self.config.delta_deg
-            )
-            actions = []
-            for value, (lo, hi), name in (
-                (omega, self.config.omega_range_deg_s, "omega_range_deg_s"),
-                (alpha, self.config.alpha_range_deg, "alpha_range_deg"),
-            ):
-                if not lo - 1e-9 <= value <= hi + 1e-9:
-                    raise ValueError(f"the sweep's gait for {speed:g} m/s is outside {name}")
-                actions.append((value - 0.5 * (hi + lo)) / (0.5 * (hi - lo)))
-            self._gaits[speed] = (actions[0], actions[1])
-        return self._gaits[speed]
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         obs = np.atleast_2d(np.asarray(observation, dtype=float))
         action = np.atleast_2d(self.los.act(obs)).copy()
         speeds = self.layout.value(obs, "commanded_speed")[:, 0]
         for row, speed in zip(action, speeds, strict=True):
-            row[self.omega_index], row[self.alpha_index] = self._gait_action(float(speed))
+            key = float(speed)
+            if key not in self._gaits:
+                self._gaits[key] = self.gait_actions(key)
+            for index, value in self._gaits[key].items():
+                row[index] = value
         return action[0] if np.ndim(observation) == 1 else action
+
+
+def normalized_action(value: float, bounds: tuple[float, float], name: str, speed: float) -> float:
+    """``value`` (degrees or deg/s) as the action in [-1, 1] over the env's range ``bounds``
+    (the config field ``name``); ValueError if the gait for ``speed`` lies outside it."""
+    lo, hi = bounds
+    if not lo - 1e-9 <= value <= hi + 1e-9:
+        raise ValueError(f"the gait for {speed:g} m/s is outside {name} ({value:g})")
+    return (value - 0.5 * (hi + lo)) / (0.5 * (hi - lo))
+
+
+class SweepGaitLOS(CommandedGaitLOS):
+    """The classical answer as a policy: LOS steering with the sweep's cheapest gait for the
+    commanded speed (:func:`gait_for_speed`, the env's gait family), with the chosen gait
+    inside the env's ``omega_range_deg_s`` and ``alpha_range_deg``."""
+
+    def __init__(self, env=None, sweep: str | Path = SHIPPED_SWEEP, config=None) -> None:
+        super().__init__(env, config)
+        self.points = json.loads(Path(sweep).read_text())["points"]
+        self.omega_index, self.alpha_index = gait_action_indices(self.config)
+
+    def gait_actions(self, speed: float) -> dict[int, float]:
+        c = self.config
+        alpha, omega, _ = gait_for_speed(speed, self.points, c.gait_kind, c.delta_deg)
+        return {
+            self.omega_index: normalized_action(
+                omega, c.omega_range_deg_s, "omega_range_deg_s", speed
+            ),
+            self.alpha_index: normalized_action(alpha, c.alpha_range_deg, "alpha_range_deg", speed),
+        }
 
     def __repr__(self) -> str:
         return f"{self.los!r} + the gait sweep's gait for v*"

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from baselines.gait_optimize import TaperedWaveLOS
 from baselines.gait_sweep import SweepGaitLOS
 from baselines.los import LOSPolicy
 from envs.snake.env import SnakePathFollowingVecEnv
@@ -168,6 +169,12 @@ ROBOT = Robot(
             SweepGaitLOS,
             "LOS with the gait sweep's cheapest gait for the commanded speed "
             "(baselines/gait_sweep.py; gait-modulation envs only)",
+        ),
+        Baseline(
+            "los-wave",
+            TaperedWaveLOS,
+            "LOS with the searched tapered wave for the commanded speed "
+            "(baselines/gait_optimize.py; envs with modulate_wave only)",
         ),
     ),
     training_scenarios=tuple(PAPER_SCENARIOS),

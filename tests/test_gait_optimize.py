@@ -202,3 +202,66 @@ def test_the_shipped_tapered_wave_at_the_middle_speed_costs_under_0_9x_the_best_
     assert np.ptp(sinusoidal["amplitudes_deg"]) == 0 and np.ptp(sinusoidal["lags_deg"]) == 0
     assert measured["energy_per_m"][0] <= 0.9 * sinusoidal["energy_per_m_j"]
     assert all(measured["energy_per_m"][0] <= 0.9 * j for j in r["front_energy_per_m_j"].values())
+
+
+def _wave_env(**kwargs):
+    import gymnasium as gym
+
+    wave_track = {
+        "modulate_frequency": True,
+        "modulate_amplitude": True,
+        "modulate_wave": True,
+        "alpha_range_deg": (15.0, 45.0),
+        "commanded_speed_range": (0.04, 0.16),
+    }
+    return gym.make("SnakePathFollowing-v0", **(wave_track | kwargs))
+
+
+def test_los_wave_swims_each_knot_of_the_schedule_as_the_search_measured_it():
+    """The shipped schedule's wave for a searched speed, held by the env as actions (with the
+    env's own LOS steering, from on the path), swims at the search's speed and J/m (the same
+    60 s episode; within 1e-4, the parameters being stored to 0.001 deg), so the five
+    parameters map to the right actions."""
+    from agents.rollout import rollout
+    from baselines.gait_optimize import SHIPPED_WAVE_SCHEDULE, TaperedWaveLOS
+
+    rows = json.loads(SHIPPED_WAVE_SCHEDULE.read_text())["results"]
+    r = rows[len(rows) // 2]
+    env = _wave_env(
+        commanded_speed=r["commanded_speed_m_s"],
+        start_offset_range=(0.0, 0.0),
+        start_heading_max_deg=0.0,
+        max_episode_seconds=60.0,
+    )
+    m = rollout(env, TaperedWaveLOS(env), seed=0).metrics
+    assert m["steady_state_along_path_speed_m_s"] == pytest.approx(r["speed_m_s"], rel=1e-4)
+    assert m["steady_state_energy_per_m_j"] == pytest.approx(r["energy_per_m_j"], rel=1e-4)
+
+
+def test_los_wave_interpolates_between_knots_holds_the_ends_and_needs_the_wave_actions(tmp_path):
+    from baselines.gait_optimize import TaperedWaveLOS
+
+    doc = {
+        "settings": {"family": "tapered"},
+        "results": [
+            {"commanded_speed_m_s": 0.1, "parameters": [40.0, 10.0, 50.0, -10.0, 120.0]},
+            {"commanded_speed_m_s": 0.05, "parameters": [20.0, 0.0, 30.0, 10.0, 60.0]},
+        ],
+    }
+    schedule = tmp_path / "schedule.json"
+    schedule.write_text(json.dumps(doc))
+    policy = TaperedWaveLOS(_wave_env(), schedule)
+    # phi_0, omega, alpha, delta, amplitude taper, lag taper: normalized over the env's ranges
+    # (omega 60-180, alpha 15-45, delta 20-90, tapers +-15 and +-30)
+    mid = [(90 - 120) / 60, (30 - 30) / 15, (40 - 55) / 35, 5 / 15, 0.0]
+    low = [(60 - 120) / 60, (20 - 30) / 15, (30 - 55) / 35, 0.0, 10 / 30]
+    obs = _wave_env(commanded_speed=0.075).reset(seed=0)[0]
+    np.testing.assert_allclose(policy.act(obs)[1:], mid, atol=1e-12)
+    obs = _wave_env(commanded_speed=0.04).reset(seed=0)[0]  # below the first knot
+    np.testing.assert_allclose(policy.act(obs)[1:], low, atol=1e-12)
+    with pytest.raises(ValueError, match="needs an env with modulate_wave"):
+        TaperedWaveLOS(_wave_env(modulate_wave=False), schedule)
+    doc["settings"]["family"] = "free"
+    schedule.write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="not a search of the tapered family"):
+        TaperedWaveLOS(_wave_env(), schedule)
