@@ -61,7 +61,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 1000000          # 370-430 s on 2 cores (two runs at once: ~380 s each)
+  total_timesteps: 1000000          # 212-251 s per run on 2 cores, two runs at once
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null

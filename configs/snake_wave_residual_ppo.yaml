@@ -1,0 +1,67 @@
+# Gait-modulation track, a residual on the searched waves (issue 11; docs/tasks.md, section
+# #a-residual-on-the-searched-waves-not-kept): configs/snake_wave_ppo.yaml's task, reward,
+# network and PPO, with the agent's action a correction to los-wave (TaperedWaveLOS in
+# baselines/gait_optimize.py): LOS steering with the tapered wave that a search found cheapest
+# for v*, interpolated between five searched speeds over 0.04-0.16 m/s
+# (docs/gait_optimize_tapered_schedule.json),
+#   action = clip(los_wave(observation) + 0.25 * agent(observation), -1, 1)  (agents/residual.py)
+# Evaluate as the gait track, beside its base:
+#   .venv/bin/python evaluate.py --run runs/snake_wave_residual_ppo/latest \
+#       --suite gait-modulation --episodes 20 --baseline los-wave
+# STATUS: an experiment, not kept. los-wave alone swims 1.4, 0.9 and 1.0 % slow at 0.045, 0.100
+# and 0.155 m/s for 0.64x, 0.78x and 0.95x the delta 40 deg front's J/m; every residual
+# screened (this config, seeds 0 and 1; scale 0.1; 120 s episodes; less exploration noise) does
+# worse than its base on speed or energy (docs/tasks.md#a-residual-on-the-searched-waves-not-kept).
+experiment:
+  name: snake_wave_residual_ppo
+  seed: 0
+env:
+  id: SnakePathFollowing-v0
+  kwargs:
+    gait: lateral                      # RAM (17) with g = 1, delta 40 deg at the start
+    action_mode: gait
+    phi0_max_deg: 30.0                 # LOS's saturation
+    modulate_frequency: true
+    omega_range_deg_s: [60.0, 180.0]   # the gait sweep's omega grid
+    modulate_amplitude: true           # needed below 0.072 m/s (alpha 30 at omega 60)
+    modulate_wave: true                # delta and linear amplitude and lag tapers (docs/tasks.md#learned-wave-shapes)
+    alpha_range_deg: [15.0, 45.0]      # the gait sweep's alpha grid
+    commanded_speed_range: [0.04, 0.16]  # m/s, covers the three evaluation speeds
+    max_episode_seconds: 60.0
+    start_offset_range: [0.5, 3.0]     # m, random side: the gait suite's start distribution
+    start_heading_max_deg: 100.0
+    progress_weight: 0.0               # the speed term replaces it (progress pays going fast)
+    speed_weight: 200.0                # 1 cm/s of speed error costs 2 per second (50: 3-28 % slow)
+    cross_track_weight: 10.0           # as the steering track: hold the path
+    energy_weight: 0.6                 # 6x the gait track's (0.1, 0.3: the tapers unused)
+    gait_time_constant: 1.0            # s: the gait actions low-pass filtered (exploration noise smoothed)
+    out_of_band_weight: 2.0            # as the steering track: prices convergence time
+    on_path_weight: 2.0                # as the steering track: steep within ~5 cm of the path
+    # The steering track's observation cut (docs/learning.md) plus the command and the speed
+    # it is compared with.
+    observation_fields: [cross_track_error, heading_error, path_velocity, previous_action,
+                         commanded_speed, filtered_path_speed]
+  residual: los-wave                 # the agent corrects LOS with the searched wave for v*
+  residual_scale: 0.25               # a correction of up to a quarter of each action's range
+  n_envs: 64
+  vectorization: native
+  normalize:
+    observation: true
+    reward: true
+algo:
+  name: ppo
+  net_arch: [64, 64]
+  mirror_symmetric: true               # the task's reflection about the path built in
+  ppo:
+    n_steps: 128                       # 64 x 128 = 8192 samples per update (docs/learning.md)
+    batch_size: 2048
+    n_epochs: 10
+    learning_rate: 3.0e-4
+    gamma: 0.99
+    log_std_init: -1.0
+train:
+  total_timesteps: 2000000
+  checkpoint_interval: 100000
+  eval_interval: 1000000               # no periodic evaluation (the end-of-run one still runs):
+  eval_scenarios: [lateral-parallel-1.8]  # evaluate.py --suite gait-modulation is the measure
+  device: cpu
