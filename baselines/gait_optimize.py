@@ -346,6 +346,8 @@ class TaperedWaveLOS(CommandedGaitLOS):
         if document["settings"]["family"] != "tapered":
             raise ValueError(f"{schedule} is not a search of the tapered family")
         rows = sorted(document["results"], key=lambda r: r["commanded_speed_m_s"])
+        if not rows or any("parameters" not in r for r in rows):
+            raise ValueError(f"{schedule} holds no decision vectors (parameters) to schedule")
         self.speeds = np.array([r["commanded_speed_m_s"] for r in rows])
         self.parameters = np.array([r["parameters"] for r in rows])  # (knots, 5) [deg, deg/s]
         omega, alpha = gait_action_indices(self.config)

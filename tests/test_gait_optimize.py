@@ -265,3 +265,8 @@ def test_los_wave_interpolates_between_knots_holds_the_ends_and_needs_the_wave_a
     schedule.write_text(json.dumps(doc))
     with pytest.raises(ValueError, match="not a search of the tapered family"):
         TaperedWaveLOS(_wave_env(), schedule)
+    doc["settings"]["family"] = "tapered"
+    del doc["results"][0]["parameters"]  # a search written before the vectors were kept
+    schedule.write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="holds no decision vectors"):
+        TaperedWaveLOS(_wave_env(), schedule)
