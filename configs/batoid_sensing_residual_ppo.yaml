@@ -4,24 +4,22 @@
 # with the agent's action a correction added to LQR's on the same observation:
 #   action = clip(LQR(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
 # An untrained agent swims as LQR on the estimate does, so learning starts from the thesis's loop.
-# STATUS (seeds 0-9, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
+# STATUS (seeds 0-4, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
 # evaluated with evaluate.py --run RUN --suite courses-sensing --episodes 20 --no-baseline (and
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#more-robots-per-update-64-shipped, 64 robots per update, ten seeds):
-#   courses-sensing:    completed 597 of 600 (LQR 0.85)             target 1: missed (3 runs)
-#                       overshoot 0.43 [0.38, 0.49] x (0.39 vs 0.91 m)  <= 0.5: met
-#                       energy 0.55 [0.53, 0.57] x                      <= 0.9: met
-#                       time to finish 0.77 [0.71, 0.82] x (147 vs 192 s) <= 1: met
-#   randomized-sensing: completed 197 of 200 (LQR 0.95): missed; overshoot 0.48 [0.43, 0.53] x:
-#                       not resolved; energy 0.56 [0.53, 0.58] x: met; time 0.69 [0.66, 0.72] x: met
-#   line, +-45 deg:     steady mean |e| 0.19 [0.16, 0.22] m (LQR 0.31 m)  < 0.1 m: missed
-# With 16 robots per update (the config until 2026-12-24) the retrained seeds finished 294 of 300
-# named-course runs at 0.51 [0.46, 0.56] x the overshoot, line 0.22 m
-# (docs/sensing.md#retrained-from-the-current-code).
-# Training: 212-251 s per seed on 2 cores with two runs sharing them (seeds 0-4; seeds 5-9
-# shared them with a third job: 292-480 s; 16 robots: 381-441 s).
+# (docs/sensing.md#more-robots-per-update-64-shipped, "64 robots, 2M steps"):
+#   courses-sensing:    completed 300 of 300 (LQR 0.85)             target 1: met
+#                       overshoot 0.39 [0.36, 0.42] x (0.36 vs 0.91 m)  <= 0.5: met
+#                       energy 0.51 [0.48, 0.54] x                      <= 0.9: met
+#                       time to finish 0.71 [0.67, 0.76] x (137 vs 192 s) <= 1: met
+#   randomized-sensing: completed 100 of 100 (LQR 0.95): met; overshoot 0.43 [0.37, 0.49] x:
+#                       met; energy 0.51 [0.49, 0.53] x: met; time 0.65 [0.63, 0.67] x: met
+#   line, +-45 deg:     steady mean |e| 0.17 [0.14, 0.21] m (LQR 0.31 m)  < 0.1 m: missed
+# With 1M steps (the config until 2026-12-24, ten seeds) 794 of 800 runs finished, overshoot
+# 0.43 [0.38, 0.49] x (named) and 0.48 [0.43, 0.53] x (random), line 0.19 m.
+# Training: 332-335 s per seed on 2 cores with two runs sharing them (551-560 s with three).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -61,7 +59,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 1000000          # 212-251 s per run on 2 cores, two runs at once
+  total_timesteps: 2000000          # 332-335 s per run on 2 cores, two runs at once
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null

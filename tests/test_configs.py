@@ -154,7 +154,7 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     """The shipped correction of the LQR under sensing (``batoid_sensing_residual_ppo``) loads
     like ``evaluate.py --run`` does and finishes the square on the held-out seed 100001 (the
     first episode of ``courses-sensing``'s square), on which the LQR on the estimate alone
-    times out; measured 226.0 s and 3.15 J/m against the LQR's 5.98 J/m without finishing."""
+    times out; measured 232.0 s and 3.01 J/m against the LQR's 5.98 J/m without finishing."""
     import gymnasium as gym
 
     from agents.rollout import rollout

@@ -58,7 +58,7 @@ algo:
     ent_coef: auto
   mirror_symmetric: false
 train:
-  total_timesteps: 1000000
+  total_timesteps: 2000000
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null
