@@ -1,0 +1,269 @@
+"""Evolution strategies on a trained policy's read-out: whole episodes, exploration held.
+
+PPO explores with fresh Gaussian noise on every action, so the gradient it follows for a gait's
+shape comes from deviations that last one control period. Cheaper travelling waves need a
+coordinated move held for a whole stroke and more (docs/tasks.md#learned-wave-shapes).
+Evolution strategies (Salimans et al. 2017, arXiv:1703.03864) explore in parameter space: each
+candidate is the policy with its weights perturbed once, swum for whole episodes, and the
+update follows the episode returns.
+
+Here the perturbed weights are the actor's last layer (``action_net``: the read-out of the
+features PPO learned); the features, the observation normalization and the env's reward are
+the run's, unchanged. Per generation: ``population`` candidates in antithetic pairs (theta +-
+sigma eps), each swum deterministically on the same ``episodes`` start seeds (common random
+numbers), their mean returns ranked (centred ranks), and theta moved by Adam along the
+estimated gradient. The unperturbed theta is swum beside them, so the log shows the policy's
+own return on those episodes. Every robot of a generation runs in one native batched env.
+
+    python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
+        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--episode-seconds 0] [--seed 0]
+
+``NEW_RUN`` is a run folder (``config.yaml`` and ``final/`` with the new weights and the base's
+normalizer), so ``evaluate.py --run NEW_RUN`` evaluates it; ``evolution.json`` holds the
+arguments and one line per generation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.vec_env import VecNormalize
+
+from agents.checkpoints import MODEL_FILE, NORMALIZER_FILE, run_model_folder, write_model_folder
+from agents.config import ConfigError, load_config
+from agents.registry import ENV_SPECS
+from agents.run_folder import RunFolderError, resolve_run_dir
+from agents.symmetric import MirrorSymmetricPolicy
+from agents.training import ALGORITHMS
+
+EVOLUTION_FILE = "evolution.json"
+COPIED_FILES = ("config.yaml", "git.txt")  # the base run's files the new run folder keeps
+
+
+class EvolutionError(Exception):
+    """Bad input to the search (a one-line message for the command line)."""
+
+
+@dataclass(frozen=True)
+class EvolutionSettings:
+    generations: int = 40
+    population: int = 32  # candidates per generation, in antithetic pairs (even)
+    episodes: int = 12  # start seeds per generation, shared by every candidate
+    sigma: float = 0.02  # std of the weight perturbation
+    learning_rate: float = 0.005  # Adam's step on the read-out's weights
+    episode_seconds: float = 0.0  # length of the search's episodes; 0: the run's env setting
+    seed: int = 0
+
+    def check(self) -> None:
+        if self.generations < 1 or self.episodes < 1:
+            raise EvolutionError("--generations and --episodes must be at least 1")
+        if self.population < 2 or self.population % 2:
+            raise EvolutionError(f"--population must be even and >= 2, not {self.population}")
+        if not (self.sigma > 0 and self.learning_rate > 0):
+            raise EvolutionError("--sigma and --learning-rate must be positive")
+        if self.episode_seconds < 0:
+            raise EvolutionError("--episode-seconds must be positive (or 0: the run's own)")
+
+
+class ReadoutActor:
+    """A PPO actor whose last layer is given per robot: deterministic actions for a batch of
+    robots, robot r with read-out ``theta[r]`` (weights then biases, flattened)."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+        layer = policy.action_net
+        self.shape = tuple(layer.weight.shape)  # (actions, features)
+        self.mirror = policy.action_signs if isinstance(policy, MirrorSymmetricPolicy) else None
+
+    def parameters(self) -> np.ndarray:
+        layer = self.policy.action_net
+        return np.concatenate(
+            [layer.weight.detach().numpy().ravel(), layer.bias.detach().numpy()]
+        ).astype(np.float64)
+
+    def set_parameters(self, theta: np.ndarray) -> None:
+        n_actions, n_features = self.shape
+        layer = self.policy.action_net
+        with th.no_grad():
+            weight = th.as_tensor(theta[: n_actions * n_features], dtype=th.float32)
+            layer.weight.copy_(weight.reshape(n_actions, n_features))
+            layer.bias.copy_(th.as_tensor(theta[n_actions * n_features :], dtype=th.float32))
+
+    def _features(self, obs: th.Tensor) -> th.Tensor:
+        features = self.policy.extract_features(obs, self.policy.pi_features_extractor)
+        return self.policy.mlp_extractor.forward_actor(features)
+
+    def act(self, obs: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """Actions (B, actions) for normalized observations (B, obs) and read-outs (B, n)."""
+        n_actions, n_features = self.shape
+        weight = th.as_tensor(theta[:, : n_actions * n_features], dtype=th.float32)
+        weight = weight.reshape(-1, n_actions, n_features)
+        bias = th.as_tensor(theta[:, n_actions * n_features :], dtype=th.float32)
+        with th.no_grad():
+            obs_t = th.as_tensor(obs, dtype=th.float32)
+            mean = th.einsum("bij,bj->bi", weight, self._features(obs_t)) + bias
+            if self.mirror is not None:  # MirrorSymmetricPolicy: (f(s) + A f(M s)) / 2
+                image = self._features(obs_t * self.policy.observation_signs)
+                image = th.einsum("bij,bj->bi", weight, image) + bias
+                mean = 0.5 * (mean + image * self.mirror)
+        return mean.numpy().clip(-1.0, 1.0)
+
+
+def episode_returns(task, normalizer, actor: ReadoutActor, theta, seeds) -> np.ndarray:
+    """The undiscounted return of each robot's episode: robot r swims with read-out
+    ``theta[r]`` from start seed ``seeds[r]``; rewards after its episode ends are dropped."""
+    obs = task.reset(np.arange(len(seeds)), list(seeds))
+    returns = np.zeros(len(seeds))
+    running = np.ones(len(seeds), dtype=bool)
+    while running.any():
+        actions = actor.act(normalizer.normalize_obs(obs), theta)
+        obs, rewards, terminated, truncated, _ = task.step(actions)
+        returns += np.where(running, rewards, 0.0)
+        running &= ~(terminated | truncated)
+    return returns
+
+
+def centred_ranks(values: np.ndarray) -> np.ndarray:
+    """Fitness shaping: ranks scaled to [-0.5, 0.5] (robust to the returns' scale)."""
+    ranks = np.empty(len(values))
+    ranks[np.argsort(values)] = np.arange(len(values))
+    return ranks / (len(values) - 1) - 0.5
+
+
+def antithetic_gradient(noise: np.ndarray, returns: np.ndarray, sigma: float) -> np.ndarray:
+    """The ES estimate of the return's gradient at theta: ``noise`` (pairs, n) the directions,
+    ``returns`` (2 pairs,) of theta + sigma eps for every pair, then of theta - sigma eps, both
+    shaped together by :func:`centred_ranks`."""
+    pairs = len(noise)
+    shaped = centred_ranks(returns)
+    return (shaped[:pairs] - shaped[pairs:]) @ noise / (2 * pairs * sigma)
+
+
+class Adam:
+    """Adam (Kingma and Ba 2015) ascending a gradient estimate."""
+
+    def __init__(self, size: int, learning_rate: float, beta1=0.9, beta2=0.999, eps=1e-8):
+        self.lr, self.beta1, self.beta2, self.eps = learning_rate, beta1, beta2, eps
+        self.m, self.v, self.t = np.zeros(size), np.zeros(size), 0
+
+    def step(self, gradient: np.ndarray) -> np.ndarray:
+        self.t += 1
+        self.m = self.beta1 * self.m + (1 - self.beta1) * gradient
+        self.v = self.beta2 * self.v + (1 - self.beta2) * gradient**2
+        m_hat = self.m / (1 - self.beta1**self.t)
+        v_hat = self.v / (1 - self.beta2**self.t)
+        return self.lr * m_hat / (np.sqrt(v_hat) + self.eps)
+
+
+def _load_base(run: Path):
+    """Config, model (its env the normalizer) and native batched task of a PPO run folder."""
+    try:
+        run = resolve_run_dir(run)
+        config = load_config(run / "config.yaml")
+    except (RunFolderError, ConfigError, OSError) as exc:
+        raise EvolutionError(f"{run}: not a run folder ({exc})") from None
+    if config.algo.name != "ppo":
+        raise EvolutionError(f"{run}: evolution strategies take a PPO run, not {config.algo.name}")
+    if config.env.residual is not None:
+        raise EvolutionError(f"{run}: a residual run is not supported")
+    folder = run_model_folder(run)
+    if folder is None or not (folder / NORMALIZER_FILE).is_file():
+        raise EvolutionError(f"{run}: no complete model with observation statistics")
+    return config, folder, run
+
+
+def evolve(run: Path, out: Path, settings: EvolutionSettings, log=print) -> dict:
+    """Evolve ``run``'s read-out; write the new run folder ``out``; return the history."""
+    settings.check()
+    config, folder, run = _load_base(run)
+    if out.exists() and any(out.iterdir()):
+        raise EvolutionError(f"{out}: the output folder exists and is not empty")
+    pairs, episodes = settings.population // 2, settings.episodes
+    robots = (settings.population + 1) * episodes
+    env_kwargs = dict(config.env.kwargs)
+    if settings.episode_seconds:
+        env_kwargs["max_episode_seconds"] = settings.episode_seconds
+    try:
+        venv = ENV_SPECS[config.env.id].native_vec_env(robots, **env_kwargs)
+    except ValueError as exc:
+        raise EvolutionError(str(exc)) from None
+    normalizer = VecNormalize.load(str(folder / NORMALIZER_FILE), venv)
+    normalizer.training = False
+    model = ALGORITHMS["ppo"].load(folder / MODEL_FILE, env=normalizer, device="cpu")
+    actor = ReadoutActor(model.policy)
+    theta = actor.parameters()
+    adam = Adam(theta.size, settings.learning_rate)
+    rng = np.random.default_rng(settings.seed)
+    history = []
+    for generation in range(settings.generations):
+        started = time.perf_counter()
+        noise = rng.standard_normal((pairs, theta.size))
+        candidates = np.concatenate(
+            [theta[None], theta + settings.sigma * noise, theta - settings.sigma * noise]
+        )
+        seeds = rng.integers(0, 2**31 - 1, size=episodes)
+        returns = (
+            episode_returns(
+                venv.task,
+                normalizer,
+                actor,
+                np.repeat(candidates, episodes, axis=0),
+                np.tile(seeds, settings.population + 1),
+            )
+            .reshape(settings.population + 1, episodes)
+            .mean(axis=1)
+        )
+        theta = theta + adam.step(antithetic_gradient(noise, returns[1:], settings.sigma))
+        row = {
+            "generation": generation,
+            "return_of_theta": float(returns[0]),
+            "return_of_candidates": float(returns[1:].mean()),
+            "best_candidate": float(returns[1:].max()),
+            "seconds": round(time.perf_counter() - started, 1),
+        }
+        history.append(row)
+        log(
+            f"generation {generation + 1}/{settings.generations}:"
+            f" return {row['return_of_theta']:.1f}"
+            f" (candidates {row['return_of_candidates']:.1f}, best {row['best_candidate']:.1f}),"
+            f" {row['seconds']} s"
+        )
+    actor.set_parameters(theta)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in COPIED_FILES:
+        if (run / name).is_file():
+            shutil.copy2(run / name, out / name)
+    write_model_folder(model, out / "final")
+    result = {"base_run": str(run), "settings": asdict(settings), "history": history}
+    (out / EVOLUTION_FILE).write_text(json.dumps(result, indent=2) + "\n")
+    venv.close()
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    defaults = EvolutionSettings()
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--run", type=Path, required=True, help="the PPO run folder to start from")
+    parser.add_argument("--out", type=Path, required=True, help="the new run folder")
+    for field, value in asdict(defaults).items():
+        parser.add_argument(f"--{field.replace('_', '-')}", type=type(value), default=value)
+    args = parser.parse_args(argv)
+    settings = EvolutionSettings(**{f: getattr(args, f) for f in asdict(defaults)})
+    try:
+        evolve(args.run, args.out, settings, log=lambda line: print(line, flush=True))
+    except EvolutionError as exc:
+        print(f"evolution: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

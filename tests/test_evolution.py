@@ -1,0 +1,110 @@
+"""Evolution strategies on a policy's read-out (agents/evolution.py): the batched actor is the
+policy, the gradient estimate climbs, and a search writes a run folder evaluate.py loads."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+from agents import evolution
+from agents.registry import ENV_SPECS
+from evaluation.learned import load_run
+
+GAIT_RUN = Path(__file__).resolve().parents[1] / "pretrained" / "snake_gait_ppo"
+
+
+def _states(venv, steps: int = 30) -> np.ndarray:
+    """Raw observations of robots driven off their starts by random actions."""
+    rng = np.random.default_rng(0)
+    obs = venv.task.reset(np.arange(venv.num_envs), list(range(venv.num_envs)))
+    for _ in range(steps):
+        obs, *_ = venv.task.step(rng.uniform(-1, 1, (venv.num_envs, venv.action_space.shape[0])))
+    return obs
+
+
+def test_readout_actor_is_the_mirror_symmetric_policy():
+    config, folder, _ = evolution._load_base(GAIT_RUN)
+    venv = ENV_SPECS[config.env.id].native_vec_env(16, **config.env.kwargs)
+    normalizer = VecNormalize.load(str(folder / "vecnormalize.pkl"), venv)
+    normalizer.training = False
+    model = PPO.load(folder / "model.zip", env=normalizer, device="cpu")
+    actor = evolution.ReadoutActor(model.policy)
+    obs = normalizer.normalize_obs(_states(venv))
+    theta = actor.parameters()
+    expected, _ = model.predict(obs, deterministic=True)
+    np.testing.assert_allclose(actor.act(obs, np.tile(theta, (16, 1))), expected, atol=1e-6)
+    # Robot 0 with another read-out, the others unchanged: only robot 0's action moves.
+    other = np.tile(theta, (16, 1))
+    other[0] += 0.5
+    moved = actor.act(obs, other)
+    assert np.abs(moved[0] - expected[0]).max() > 0.05
+    np.testing.assert_allclose(moved[1:], expected[1:], atol=1e-6)
+
+
+def test_readout_actor_is_a_plain_policy():
+    venv = ENV_SPECS["SnakePathFollowing-v0"].native_vec_env(8)
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=8, seed=1, device="cpu")
+    actor = evolution.ReadoutActor(model.policy)
+    theta = np.random.default_rng(2).normal(0, 0.3, actor.parameters().size)
+    actor.set_parameters(theta)
+    np.testing.assert_allclose(actor.parameters(), theta, atol=1e-6)
+    obs = _states(venv)
+    expected, _ = model.predict(obs, deterministic=True)
+    np.testing.assert_allclose(actor.act(obs, np.tile(theta, (8, 1))), expected, atol=1e-6)
+
+
+def test_antithetic_gradient_climbs_a_quadratic():
+    """Adam along the estimate reaches the maximum of -|theta - peak|^2 in 20 dimensions."""
+    rng = np.random.default_rng(0)
+    peak = rng.normal(0, 1, 20)
+    theta = np.zeros(20)
+    adam = evolution.Adam(20, learning_rate=0.05)
+    for _ in range(300):
+        noise = rng.standard_normal((16, 20))
+        candidates = np.concatenate([theta + 0.1 * noise, theta - 0.1 * noise])
+        returns = -((candidates - peak) ** 2).sum(axis=1)
+        theta = theta + adam.step(evolution.antithetic_gradient(noise, returns, 0.1))
+    assert np.linalg.norm(theta - peak) < 0.1 * np.linalg.norm(peak)
+
+
+def test_evolve_writes_a_run_folder_that_evaluates(tmp_path):
+    settings = evolution.EvolutionSettings(generations=2, population=4, episodes=2, sigma=0.05)
+    out = tmp_path / "evolved"
+    lines = []
+    result = evolution.evolve(GAIT_RUN, out, settings, log=lines.append)
+    assert len(lines) == 2 and lines[0].startswith("generation 1/2: return ")
+    saved = json.loads((out / evolution.EVOLUTION_FILE).read_text())
+    assert saved["settings"]["population"] == 4 and len(saved["history"]) == 2
+    assert all(np.isfinite(row["return_of_theta"]) for row in result["history"])
+    base = PPO.load(GAIT_RUN / "final" / "model.zip", device="cpu").policy.action_net
+    new = PPO.load(out / "final" / "model.zip", device="cpu").policy.action_net
+    assert not np.allclose(base.weight.detach().numpy(), new.weight.detach().numpy())
+    assert load_run(out).env_kwargs == load_run(GAIT_RUN).env_kwargs
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--population", "5"], "--population must be even"),
+        (["--sigma", "0"], "--sigma and --learning-rate must be positive"),
+        (["--episode-seconds", "-1"], "--episode-seconds must be positive"),
+        (["--episode-seconds", "1e9"], "max_episode_seconds"),
+        (["--run", str(GAIT_RUN.parent / "nothing_here")], "not a run folder"),
+    ],
+)
+def test_bad_input_is_one_line(argv, message, tmp_path, capsys):
+    args = ["--run", str(GAIT_RUN), "--out", str(tmp_path / "x"), *argv]
+    assert evolution.main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_refuses_a_non_empty_output_folder(tmp_path):
+    (tmp_path / "keep.txt").write_text("x")
+    with pytest.raises(evolution.EvolutionError, match="exists and is not empty"):
+        evolution.evolve(GAIT_RUN, tmp_path, evolution.EvolutionSettings(generations=1))
