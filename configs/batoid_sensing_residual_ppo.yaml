@@ -4,19 +4,21 @@
 # with the agent's action a correction added to LQR's on the same observation:
 #   action = clip(LQR(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
 # An untrained agent swims as LQR on the estimate does, so learning starts from the thesis's loop.
-# STATUS (seeds 0-4, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
+# STATUS (seeds 0-9, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
 # evaluated with evaluate.py --run RUN --suite courses-sensing --episodes 20 --no-baseline (and
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#more-robots-per-update-64-shipped, "64 robots, 2M steps"):
-#   courses-sensing:    completed 300 of 300 (LQR 0.85)             target 1: met
-#                       overshoot 0.39 [0.36, 0.42] x (0.36 vs 0.91 m)  <= 0.5: met
-#                       energy 0.51 [0.48, 0.54] x                      <= 0.9: met
-#                       time to finish 0.71 [0.67, 0.76] x (137 vs 192 s) <= 1: met
-#   randomized-sensing: completed 100 of 100 (LQR 0.95): met; overshoot 0.43 [0.37, 0.49] x:
-#                       met; energy 0.51 [0.49, 0.53] x: met; time 0.65 [0.63, 0.67] x: met
-#   line, +-45 deg:     steady mean |e| 0.17 [0.14, 0.21] m (LQR 0.31 m)  < 0.1 m: missed
+# (docs/sensing.md#more-robots-per-update-64-shipped, "Ten seeds of the 2M-step config"):
+#   courses-sensing:    completed 591 of 600 (LQR 0.85)             target 1: missed
+#                       overshoot 0.39 [0.36, 0.42] x (0.35 vs 0.91 m)  <= 0.5: met
+#                       energy 0.50 [0.49, 0.52] x                      <= 0.9: met
+#                       time to finish 0.70 [0.68, 0.73] x (135 vs 192 s) <= 1: met
+#   randomized-sensing: completed 198 of 200 (LQR 0.95): missed; overshoot 0.46 [0.42, 0.49] x:
+#                       met; energy 0.51 [0.49, 0.52] x: met; time 0.65 [0.63, 0.66] x: met
+#   line, +-45 deg:     steady mean |e| 0.18 [0.16, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
+# Seeds 0-4 finished all 400 runs; seeds 6, 8 and 9 leave the corridor on 11 (the leg switch on
+# the estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate).
 # With 1M steps (the config until 2026-12-24, ten seeds) 794 of 800 runs finished, overshoot
 # 0.43 [0.38, 0.49] x (named) and 0.48 [0.43, 0.53] x (random), line 0.19 m.
 # Training: 332-335 s per seed on 2 cores with two runs sharing them (551-560 s with three).
