@@ -22,6 +22,11 @@
 # At 0.100 m/s it swims at 0.0956 m/s, where the best sinusoidal gait off the grids costs 34.6
 # J/m: the saving over the front is the speed given up and a better sinusoidal gait, not the
 # wave's shape; 97 % of the episodes converge (the gait policy: all).
+# Evolution strategies on its last layer (python -m agents.evolution --run RUN --out ES_RUN
+# --generations 60 --population 32 --episodes 8 --sigma 0.01 --learning-rate 0.003; five seeds,
+# docs/tasks.md#evolution-strategies-on-the-wave-policy-five-seeds-not-shipped): every episode
+# converges, median 18.9 s (PPO alone 41.9 s); 0.100 m/s: -1.6 %, 34.8 J/m (n.r.); 0.045 m/s:
+# +7.2 % (n.r.), 23.7 J/m; 0.155 m/s: 54.7 J/m (missed).
 experiment:
   name: snake_wave_ppo
   seed: 0
