@@ -16,11 +16,12 @@ estimated gradient. The unperturbed theta is swum beside them, so the log shows 
 own return on those episodes. Every robot of a generation runs in one native batched env.
 
     python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
-        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--episode-seconds 0] [--seed 0]
+        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--seed 0] [--env KEY=VALUE ...]
 
-``NEW_RUN`` is a run folder (``config.yaml`` and ``final/`` with the new weights and the base's
-normalizer), so ``evaluate.py --run NEW_RUN`` evaluates it; ``evolution.json`` holds the
-arguments and one line per generation.
+``--env`` changes an argument of the search's episodes only (e.g. ``max_episode_seconds=120``;
+the value is parsed as YAML). ``NEW_RUN`` is a run folder (the base's ``config.yaml``, and
+``final/`` with the new weights and the base's normalizer), so ``evaluate.py --run NEW_RUN``
+evaluates it; ``evolution.json`` holds the arguments and one line per generation.
 """
 
 from __future__ import annotations
@@ -30,11 +31,12 @@ import json
 import shutil
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch as th
+import yaml
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.checkpoints import MODEL_FILE, NORMALIZER_FILE, run_model_folder, write_model_folder
@@ -59,8 +61,8 @@ class EvolutionSettings:
     episodes: int = 12  # start seeds per generation, shared by every candidate
     sigma: float = 0.02  # std of the weight perturbation
     learning_rate: float = 0.005  # Adam's step on the read-out's weights
-    episode_seconds: float = 0.0  # length of the search's episodes; 0: the run's env setting
     seed: int = 0
+    env_overrides: dict = field(default_factory=dict)  # env arguments of the search's episodes
 
     def check(self) -> None:
         if self.generations < 1 or self.episodes < 1:
@@ -69,8 +71,6 @@ class EvolutionSettings:
             raise EvolutionError(f"--population must be even and >= 2, not {self.population}")
         if not (self.sigma > 0 and self.learning_rate > 0):
             raise EvolutionError("--sigma and --learning-rate must be positive")
-        if self.episode_seconds < 0:
-            raise EvolutionError("--episode-seconds must be positive (or 0: the run's own)")
 
 
 class ReadoutActor:
@@ -188,13 +188,12 @@ def evolve(run: Path, out: Path, settings: EvolutionSettings, log=print) -> dict
         raise EvolutionError(f"{out}: the output folder exists and is not empty")
     pairs, episodes = settings.population // 2, settings.episodes
     robots = (settings.population + 1) * episodes
-    env_kwargs = dict(config.env.kwargs)
-    if settings.episode_seconds:
-        env_kwargs["max_episode_seconds"] = settings.episode_seconds
     try:
-        venv = ENV_SPECS[config.env.id].native_vec_env(robots, **env_kwargs)
-    except ValueError as exc:
-        raise EvolutionError(str(exc)) from None
+        venv = ENV_SPECS[config.env.id].native_vec_env(
+            robots, **{**config.env.kwargs, **settings.env_overrides}
+        )
+    except (TypeError, ValueError) as exc:
+        raise EvolutionError(f"--env: {exc}") from None
     normalizer = VecNormalize.load(str(folder / NORMALIZER_FILE), venv)
     normalizer.training = False
     model = ALGORITHMS["ppo"].load(folder / MODEL_FILE, env=normalizer, device="cpu")
@@ -248,15 +247,37 @@ def evolve(run: Path, out: Path, settings: EvolutionSettings, log=print) -> dict
     return result
 
 
+def _env_override(text: str) -> tuple[str, object]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, not {text!r}")
+    try:
+        return key, yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"{text!r}: the value is not YAML") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     defaults = EvolutionSettings()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--run", type=Path, required=True, help="the PPO run folder to start from")
     parser.add_argument("--out", type=Path, required=True, help="the new run folder")
-    for field, value in asdict(defaults).items():
-        parser.add_argument(f"--{field.replace('_', '-')}", type=type(value), default=value)
+    fields = [name for name in asdict(defaults) if name != "env_overrides"]
+    for name in fields:
+        value = getattr(defaults, name)
+        parser.add_argument(f"--{name.replace('_', '-')}", type=type(value), default=value)
+    parser.add_argument(
+        "--env",
+        type=_env_override,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an env argument for the search's episodes (repeatable)",
+    )
     args = parser.parse_args(argv)
-    settings = EvolutionSettings(**{f: getattr(args, f) for f in asdict(defaults)})
+    settings = EvolutionSettings(
+        **{name: getattr(args, name) for name in fields}, env_overrides=dict(args.env)
+    )
     try:
         evolve(args.run, args.out, settings, log=lambda line: print(line, flush=True))
     except EvolutionError as exc:

@@ -92,8 +92,8 @@ def test_evolve_writes_a_run_folder_that_evaluates(tmp_path):
     [
         (["--population", "5"], "--population must be even"),
         (["--sigma", "0"], "--sigma and --learning-rate must be positive"),
-        (["--episode-seconds", "-1"], "--episode-seconds must be positive"),
-        (["--episode-seconds", "1e9"], "max_episode_seconds"),
+        (["--env", "max_episode_seconds=1e9"], "max_episode_seconds"),
+        (["--env", "no_such_argument=1"], "no_such_argument"),
         (["--run", str(GAIT_RUN.parent / "nothing_here")], "not a run folder"),
     ],
 )
