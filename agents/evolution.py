@@ -164,7 +164,7 @@ class Adam:
 
 
 def _load_base(run: Path):
-    """Config, model (its env the normalizer) and native batched task of a PPO run folder."""
+    """The config, the model folder and the resolved path of a PPO run folder (one-line errors)."""
     try:
         run = resolve_run_dir(run)
         config = load_config(run / "config.yaml")
