@@ -37,14 +37,13 @@ from pathlib import Path
 import numpy as np
 import torch as th
 import yaml
-from stable_baselines3.common.vec_env import VecNormalize
 
-from agents.checkpoints import MODEL_FILE, NORMALIZER_FILE, run_model_folder, write_model_folder
+from agents.checkpoints import NORMALIZER_FILE, run_model_folder, write_model_folder
 from agents.config import ConfigError, load_config
 from agents.registry import ENV_SPECS
 from agents.run_folder import RunFolderError, resolve_run_dir
 from agents.symmetric import MirrorSymmetricPolicy
-from agents.training import ALGORITHMS
+from agents.training import load_checkpoint
 
 EVOLUTION_FILE = "evolution.json"
 COPIED_FILES = ("config.yaml", "git.txt")  # the base run's files the new run folder keeps
@@ -101,17 +100,25 @@ class ReadoutActor:
         features = self.policy.extract_features(obs, self.policy.pi_features_extractor)
         return self.policy.mlp_extractor.forward_actor(features)
 
-    def act(self, obs: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        """Actions (B, actions) for normalized observations (B, obs) and read-outs (B, n)."""
+    def readouts(self, theta: np.ndarray) -> tuple[th.Tensor, th.Tensor]:
+        """Per-robot weights (B, actions, features) and biases (B, actions) of read-outs (B, n),
+        made once per episode rather than at every step."""
         n_actions, n_features = self.shape
         weight = th.as_tensor(theta[:, : n_actions * n_features], dtype=th.float32)
-        weight = weight.reshape(-1, n_actions, n_features)
         bias = th.as_tensor(theta[:, n_actions * n_features :], dtype=th.float32)
+        return weight.reshape(-1, n_actions, n_features), bias
+
+    def act(self, obs: np.ndarray, readouts: tuple[th.Tensor, th.Tensor]) -> np.ndarray:
+        """Actions (B, actions) for normalized observations (B, obs), robot r with read-out
+        ``readouts`` [r] (:meth:`readouts`)."""
+        weight, bias = readouts
         with th.no_grad():
             obs_t = th.as_tensor(obs, dtype=th.float32)
-            mean = th.einsum("bij,bj->bi", weight, self._features(obs_t)) + bias
-            if self.mirror is not None:  # MirrorSymmetricPolicy: (f(s) + A f(M s)) / 2
-                image = self._features(obs_t * self.policy.observation_signs)
+            if self.mirror is None:
+                mean = th.einsum("bij,bj->bi", weight, self._features(obs_t)) + bias
+            else:  # MirrorSymmetricPolicy: (f(s) + A f(M s)) / 2, both in one forward pass
+                direct, image = self._features(self.policy._with_image(obs_t)).chunk(2)
+                mean = th.einsum("bij,bj->bi", weight, direct) + bias
                 image = th.einsum("bij,bj->bi", weight, image) + bias
                 mean = 0.5 * (mean + image * self.mirror)
         return mean.numpy().clip(-1.0, 1.0)
@@ -123,8 +130,9 @@ def episode_returns(task, normalizer, actor: ReadoutActor, theta, seeds) -> np.n
     obs = task.reset(np.arange(len(seeds)), list(seeds))
     returns = np.zeros(len(seeds))
     running = np.ones(len(seeds), dtype=bool)
+    readouts = actor.readouts(theta)
     while running.any():
-        actions = actor.act(normalizer.normalize_obs(obs), theta)
+        actions = actor.act(normalizer.normalize_obs(obs), readouts)
         obs, rewards, terminated, truncated, _ = task.step(actions)
         returns += np.where(running, rewards, 0.0)
         running &= ~(terminated | truncated)
@@ -194,9 +202,9 @@ def evolve(run: Path, out: Path, settings: EvolutionSettings, log=print) -> dict
         )
     except (TypeError, ValueError) as exc:
         raise EvolutionError(f"--env: {exc}") from None
-    normalizer = VecNormalize.load(str(folder / NORMALIZER_FILE), venv)
+    model = load_checkpoint(config, folder, venv)  # with the run's VecNormalize statistics
+    normalizer = model.get_vec_normalize_env()
     normalizer.training = False
-    model = ALGORITHMS["ppo"].load(folder / MODEL_FILE, env=normalizer, device="cpu")
     actor = ReadoutActor(model.policy)
     theta = actor.parameters()
     adam = Adam(theta.size, settings.learning_rate)

@@ -37,11 +37,13 @@ def test_readout_actor_is_the_mirror_symmetric_policy():
     obs = normalizer.normalize_obs(_states(venv))
     theta = actor.parameters()
     expected, _ = model.predict(obs, deterministic=True)
-    np.testing.assert_allclose(actor.act(obs, np.tile(theta, (16, 1))), expected, atol=1e-6)
+    np.testing.assert_allclose(
+        actor.act(obs, actor.readouts(np.tile(theta, (16, 1)))), expected, atol=1e-6
+    )
     # Robot 0 with another read-out, the others unchanged: only robot 0's action moves.
     other = np.tile(theta, (16, 1))
     other[0] += 0.5
-    moved = actor.act(obs, other)
+    moved = actor.act(obs, actor.readouts(other))
     assert np.abs(moved[0] - expected[0]).max() > 0.05
     np.testing.assert_allclose(moved[1:], expected[1:], atol=1e-6)
 
@@ -55,7 +57,9 @@ def test_readout_actor_is_a_plain_policy():
     np.testing.assert_allclose(actor.parameters(), theta, atol=1e-6)
     obs = _states(venv)
     expected, _ = model.predict(obs, deterministic=True)
-    np.testing.assert_allclose(actor.act(obs, np.tile(theta, (8, 1))), expected, atol=1e-6)
+    np.testing.assert_allclose(
+        actor.act(obs, actor.readouts(np.tile(theta, (8, 1)))), expected, atol=1e-6
+    )
 
 
 def test_antithetic_gradient_climbs_a_quadratic():
