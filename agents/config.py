@@ -1,10 +1,10 @@
 """The experiment configuration: one pydantic schema, validated once, with dotted overrides.
 
 A config is a YAML file (see ``configs/*.yaml`` and the README's config reference) with the
-sections ``experiment``, ``env``, ``algo``, ``train``. :func:`load_config` reads it, applies
-``--set key.path=value`` overrides (values parsed as YAML), and validates everything, env
-arguments included, so that a bad input fails before anything runs with a
-:class:`ConfigError` naming the file or the key path.
+sections ``experiment``, ``env``, ``algo``, ``train`` and, optionally, ``evolution``.
+:func:`load_config` reads it, applies ``--set key.path=value`` overrides (values parsed as
+YAML), and validates everything, env arguments included, so that a bad input fails before
+anything runs with a :class:`ConfigError` naming the file or the key path.
 """
 
 from __future__ import annotations
@@ -119,6 +119,16 @@ class EnvConfig(_Strict):
             raise ValueError(f"kwargs{'.' + loc if loc else ''}: {msg}") from None
         self.residual_base()  # residual errors
         return self
+
+    def kwargs_with(self, overrides: dict[str, Any]) -> dict[str, Any]:
+        """The env arguments with ``overrides`` over them, validated as :attr:`kwargs` are;
+        ValueError ("kwargs.<key>: ...") if they make a bad env."""
+        merged = {**self.kwargs, **overrides}
+        try:
+            EnvConfig(id=self.id, kwargs=merged)
+        except pydantic.ValidationError as exc:
+            raise ValueError(exc.errors()[0]["msg"].removeprefix("Value error, ")) from None
+        return merged
 
     def mirror_signs(self) -> tuple[list[float], list[float]]:
         """The signs of the env's observation and action in the mirror image of the state
@@ -292,11 +302,40 @@ class TrainConfig(_Strict):
         return value
 
 
+class EvolutionConfig(_Strict):
+    """Evolution strategies on the trained PPO actor's last layer, run once training has
+    reached ``train.total_timesteps`` (agents/evolution.py;
+    docs/tasks.md#evolution-strategies-on-the-wave-policy-five-seeds-not-shipped)."""
+
+    generations: int = Field(40, ge=1, description="generations of the search")
+    population: int = Field(
+        32, ge=2, description="candidates per generation, in antithetic pairs (even)"
+    )
+    episodes: int = Field(12, ge=1, description="start seeds per generation, shared by all")
+    sigma: float = Field(0.02, gt=0, description="std of the weight perturbation")
+    learning_rate: float = Field(0.005, gt=0, description="Adam's step on the weights")
+    env: dict[str, Any] = Field(
+        default_factory=dict,
+        description="env arguments of the search's episodes, over env.kwargs "
+        "(e.g. start_offset_range: [0.0, 0.1])",
+    )
+
+    @field_validator("population")
+    @classmethod
+    def _even(cls, value: int) -> int:
+        if value % 2:
+            raise ValueError(f"must be even (antithetic pairs), got {value}")
+        return value
+
+
 class Config(_Strict):
     experiment: ExperimentConfig
     env: EnvConfig
     algo: AlgoConfig
     train: TrainConfig
+    evolution: EvolutionConfig | None = Field(
+        None, description="None: the PPO (or SAC) policy is the result"
+    )
 
     @model_validator(mode="after")
     def _check_scenarios(self) -> Config:
@@ -308,6 +347,15 @@ class Config(_Strict):
                     f"choose from {sorted(spec.scenarios)}"
                 )
         ppo = self.algo.ppo
+        if self.evolution is not None:
+            if self.algo.name != "ppo":
+                raise ValueError("evolution: only for PPO")
+            if self.env.residual is not None:
+                raise ValueError("evolution: not for a residual policy")
+            try:
+                self.env.kwargs_with(self.evolution.env)
+            except ValueError as err:
+                raise ValueError(f"evolution.env.{str(err).removeprefix('kwargs.')}") from None
         if self.algo.mirror_symmetric:
             if self.algo.name != "ppo":
                 raise ValueError("algo.mirror_symmetric: only for PPO")

@@ -21,7 +21,9 @@ own return on those episodes. Every robot of a generation runs in one native bat
 ``--env`` changes an argument of the search's episodes only (e.g. ``max_episode_seconds=120``;
 the value is parsed as YAML). ``NEW_RUN`` is a run folder (the base's ``config.yaml``, and
 ``final/`` with the new weights and the base's normalizer), so ``evaluate.py --run NEW_RUN``
-evaluates it; ``evolution.json`` holds the arguments and one line per generation.
+evaluates it; ``evolution.json`` holds the arguments and one line per generation. A training
+config's ``evolution`` section runs the same search right after PPO, in the run folder itself
+(agents/training.py).
 """
 
 from __future__ import annotations
@@ -31,15 +33,15 @@ import json
 import shutil
 import sys
 import time
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import pydantic
 import torch as th
 import yaml
 
 from agents.checkpoints import NORMALIZER_FILE, run_model_folder, write_model_folder
-from agents.config import ConfigError, load_config
+from agents.config import ConfigError, EnvConfig, EvolutionConfig, load_config
 from agents.registry import ENV_SPECS
 from agents.run_folder import RunFolderError, resolve_run_dir
 from agents.symmetric import MirrorSymmetricPolicy
@@ -51,25 +53,6 @@ COPIED_FILES = ("config.yaml", "git.txt")  # the base run's files the new run fo
 
 class EvolutionError(Exception):
     """Bad input to the search (a one-line message for the command line)."""
-
-
-@dataclass(frozen=True)
-class EvolutionSettings:
-    generations: int = 40
-    population: int = 32  # candidates per generation, in antithetic pairs (even)
-    episodes: int = 12  # start seeds per generation, shared by every candidate
-    sigma: float = 0.02  # std of the weight perturbation
-    learning_rate: float = 0.005  # Adam's step on the read-out's weights
-    seed: int = 0
-    env_overrides: dict = field(default_factory=dict)  # env arguments of the search's episodes
-
-    def check(self) -> None:
-        if self.generations < 1 or self.episodes < 1:
-            raise EvolutionError("--generations and --episodes must be at least 1")
-        if self.population < 2 or self.population % 2:
-            raise EvolutionError(f"--population must be even and >= 2, not {self.population}")
-        if not (self.sigma > 0 and self.learning_rate > 0):
-            raise EvolutionError("--sigma and --learning-rate must be positive")
 
 
 class ReadoutActor:
@@ -124,19 +107,22 @@ class ReadoutActor:
         return mean.numpy().clip(-1.0, 1.0)
 
 
-def episode_returns(task, normalizer, actor: ReadoutActor, theta, seeds) -> np.ndarray:
-    """The undiscounted return of each robot's episode: robot r swims with read-out
-    ``theta[r]`` from start seed ``seeds[r]``; rewards after its episode ends are dropped."""
+def episode_returns(task, normalize, actor: ReadoutActor, theta, seeds) -> tuple[np.ndarray, int]:
+    """The undiscounted return of each robot's episode, robot r swimming with read-out
+    ``theta[r]`` from start seed ``seeds[r]`` (``normalize``: raw to policy observations;
+    rewards after its episode ends are dropped), and the env steps of all the episodes."""
     obs = task.reset(np.arange(len(seeds)), list(seeds))
     returns = np.zeros(len(seeds))
     running = np.ones(len(seeds), dtype=bool)
     readouts = actor.readouts(theta)
+    steps = 0
     while running.any():
-        actions = actor.act(normalizer.normalize_obs(obs), readouts)
+        actions = actor.act(normalize(obs), readouts)
         obs, rewards, terminated, truncated, _ = task.step(actions)
         returns += np.where(running, rewards, 0.0)
+        steps += int(running.sum())
         running &= ~(terminated | truncated)
-    return returns
+    return returns, steps
 
 
 def centred_ranks(values: np.ndarray) -> np.ndarray:
@@ -188,71 +174,100 @@ def _load_base(run: Path):
     return config, folder, run
 
 
-def evolve(run: Path, out: Path, settings: EvolutionSettings, log=print) -> dict:
-    """Evolve ``run``'s read-out; write the new run folder ``out``; return the history."""
-    settings.check()
-    config, folder, run = _load_base(run)
-    if out.exists() and any(out.iterdir()):
-        raise EvolutionError(f"{out}: the output folder exists and is not empty")
+def search_readout(
+    model, env: EnvConfig, settings: EvolutionConfig, seed: int, stop=None, report=None
+) -> list[dict]:
+    """Evolve the read-out of ``model`` (a PPO model, with its VecNormalize if it has one) in
+    place, on episodes of ``env`` with ``settings.env`` over its arguments; one history row
+    per generation, each passed to ``report(row, generations)`` (default: printed). A
+    requested ``stop`` (agents.stopping.StopRequest) ends the search after the running
+    generation, the model then holding the read-out reached so far."""
     pairs, episodes = settings.population // 2, settings.episodes
     robots = (settings.population + 1) * episodes
-    try:
-        venv = ENV_SPECS[config.env.id].native_vec_env(
-            robots, **{**config.env.kwargs, **settings.env_overrides}
-        )
-    except (TypeError, ValueError) as exc:
-        raise EvolutionError(f"--env: {exc}") from None
-    model = load_checkpoint(config, folder, venv)  # with the run's VecNormalize statistics
+    venv = ENV_SPECS[env.id].native_vec_env(robots, **env.kwargs_with(settings.env))
     normalizer = model.get_vec_normalize_env()
-    normalizer.training = False
+    normalize = normalizer.normalize_obs if normalizer is not None else np.asarray
     actor = ReadoutActor(model.policy)
     theta = actor.parameters()
     adam = Adam(theta.size, settings.learning_rate)
-    rng = np.random.default_rng(settings.seed)
+    rng = np.random.default_rng(seed)
     history = []
     for generation in range(settings.generations):
+        if stop is not None and stop.requested:
+            break
         started = time.perf_counter()
         noise = rng.standard_normal((pairs, theta.size))
         candidates = np.concatenate(
             [theta[None], theta + settings.sigma * noise, theta - settings.sigma * noise]
         )
         seeds = rng.integers(0, 2**31 - 1, size=episodes)
-        returns = (
-            episode_returns(
-                venv.task,
-                normalizer,
-                actor,
-                np.repeat(candidates, episodes, axis=0),
-                np.tile(seeds, settings.population + 1),
-            )
-            .reshape(settings.population + 1, episodes)
-            .mean(axis=1)
+        returns, steps = episode_returns(
+            venv.task,
+            normalize,
+            actor,
+            np.repeat(candidates, episodes, axis=0),
+            np.tile(seeds, settings.population + 1),
         )
+        returns = returns.reshape(settings.population + 1, episodes).mean(axis=1)
         theta = theta + adam.step(antithetic_gradient(noise, returns[1:], settings.sigma))
         row = {
             "generation": generation,
             "return_of_theta": float(returns[0]),
             "return_of_candidates": float(returns[1:].mean()),
             "best_candidate": float(returns[1:].max()),
+            "env_steps": steps,
             "seconds": round(time.perf_counter() - started, 1),
         }
         history.append(row)
-        log(
-            f"generation {generation + 1}/{settings.generations}:"
-            f" return {row['return_of_theta']:.1f}"
-            f" (candidates {row['return_of_candidates']:.1f}, best {row['best_candidate']:.1f}),"
-            f" {row['seconds']} s"
-        )
+        (report or print_generation)(row, settings.generations)
     actor.set_parameters(theta)
+    venv.close()
+    return history
+
+
+def print_generation(row: dict, generations: int) -> None:
+    """One line of progress per generation."""
+    print(
+        f"generation {row['generation'] + 1}/{generations}: return {row['return_of_theta']:.1f}"
+        f" (candidates {row['return_of_candidates']:.1f}, best {row['best_candidate']:.1f}),"
+        f" {row['seconds']} s",
+        flush=True,
+    )
+
+
+def write_history(
+    path: Path, base_run: Path | None, settings: EvolutionConfig, seed: int, history: list[dict]
+) -> dict:
+    """``evolution.json``: where the search started, its settings and seed, its history."""
+    result = {
+        "base_run": None if base_run is None else str(base_run),
+        "settings": {**settings.model_dump(mode="json"), "seed": seed},
+        "history": history,
+    }
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def evolve(run: Path, out: Path, settings: EvolutionConfig, seed: int = 0, report=None) -> dict:
+    """Evolve ``run``'s read-out; write the new run folder ``out``; return evolution.json's
+    contents."""
+    config, folder, run = _load_base(run)
+    try:
+        config.env.kwargs_with(settings.env)
+    except ValueError as exc:
+        raise EvolutionError(f"--env: {exc}") from None
+    if out.exists() and any(out.iterdir()):
+        raise EvolutionError(f"{out}: the output folder exists and is not empty")
+    venv = ENV_SPECS[config.env.id].native_vec_env(1, **config.env.kwargs)
+    model = load_checkpoint(config, folder, venv)  # with the run's VecNormalize statistics
+    history = search_readout(model, config.env, settings, seed, report=report)
     out.mkdir(parents=True, exist_ok=True)
     for name in COPIED_FILES:
         if (run / name).is_file():
             shutil.copy2(run / name, out / name)
     write_model_folder(model, out / "final")
-    result = {"base_run": str(run), "settings": asdict(settings), "history": history}
-    (out / EVOLUTION_FILE).write_text(json.dumps(result, indent=2) + "\n")
     venv.close()
-    return result
+    return write_history(out / EVOLUTION_FILE, run, settings, seed, history)
 
 
 def _env_override(text: str) -> tuple[str, object]:
@@ -266,14 +281,18 @@ def _env_override(text: str) -> tuple[str, object]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    defaults = EvolutionSettings()
+    defaults = EvolutionConfig()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--run", type=Path, required=True, help="the PPO run folder to start from")
     parser.add_argument("--out", type=Path, required=True, help="the new run folder")
-    fields = [name for name in asdict(defaults) if name != "env_overrides"]
+    fields = [name for name in EvolutionConfig.model_fields if name != "env"]
     for name in fields:
         value = getattr(defaults, name)
-        parser.add_argument(f"--{name.replace('_', '-')}", type=type(value), default=value)
+        help_text = EvolutionConfig.model_fields[name].description
+        parser.add_argument(
+            f"--{name.replace('_', '-')}", type=type(value), default=value, help=help_text
+        )
+    parser.add_argument("--seed", type=int, default=0, help="the search's random seed")
     parser.add_argument(
         "--env",
         type=_env_override,
@@ -283,11 +302,16 @@ def main(argv: list[str] | None = None) -> int:
         help="an env argument for the search's episodes (repeatable)",
     )
     args = parser.parse_args(argv)
-    settings = EvolutionSettings(
-        **{name: getattr(args, name) for name in fields}, env_overrides=dict(args.env)
-    )
     try:
-        evolve(args.run, args.out, settings, log=lambda line: print(line, flush=True))
+        settings = EvolutionConfig(
+            **{name: getattr(args, name) for name in fields}, env=dict(args.env)
+        )
+        evolve(args.run, args.out, settings, args.seed)
+    except pydantic.ValidationError as exc:
+        error = exc.errors()[0]
+        option = "--" + str(error["loc"][0]).replace("_", "-")
+        print(f"evolution: {option}: {error['msg'].removeprefix('Value error, ')}", file=sys.stderr)
+        return 2
     except EvolutionError as exc:
         print(f"evolution: {exc}", file=sys.stderr)
         return 2

@@ -5,8 +5,11 @@ what the latest session used), ``sessions.json`` (one entry per training session
 range, the config keys it changed and how it ended), ``git.txt`` (the project's commit),
 ``tb/`` (TensorBoard), ``checkpoints/<steps>/`` (model + optimizer, VecNormalize statistics,
 SAC replay buffer, step count), ``final/`` (only once ``train.total_timesteps`` is reached) and
-``summary.json``. Model folders are written atomically (``agents/checkpoints.py``); SIGINT,
-SIGTERM and SIGHUP end a session cleanly (``agents/stopping.py``).
+``summary.json``. A config with an ``evolution`` section then searches the actor's last layer
+(agents/evolution.py): ``final/`` holds the searched policy, ``evolution.json`` the search, and
+the checkpoint at ``train.total_timesteps`` the PPO policy it started from. Model folders are
+written atomically (``agents/checkpoints.py``); SIGINT, SIGTERM and SIGHUP end a session
+cleanly (``agents/stopping.py``).
 """
 
 from __future__ import annotations
@@ -68,6 +71,7 @@ from agents.stopping import STOP_SIGNALS, StopRequest
 from agents.symmetric import MirroredRunningMeanStd, MirrorSymmetricPolicy
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
+EVOLUTION_SEED_OFFSET = 20_000  # the search's seed: experiment.seed + this (evaluation: + 10_000)
 TB_RUN_NAME = "run"
 
 
@@ -241,6 +245,30 @@ def _latest_evaluation(evaluation: EvaluationCallback, previous: dict) -> dict:
     }
 
 
+def _search(config: Config, model, run_dir: Path, stop: StopRequest) -> tuple[float, bool]:
+    """The config's evolution strategies on the trained model's read-out (in place), logged
+    to ``evolution.json``, stdout and TensorBoard (``evolution/*`` over env steps, after
+    PPO's); its wall time and whether it ran all its generations."""
+    from agents.evolution import EVOLUTION_FILE, print_generation, search_readout, write_history
+
+    settings = config.evolution
+    seed = config.experiment.seed + EVOLUTION_SEED_OFFSET
+    steps = int(model.num_timesteps)
+
+    def report(row: dict, generations: int) -> None:
+        nonlocal steps
+        steps += row["env_steps"]
+        for key in ("return_of_theta", "return_of_candidates", "best_candidate"):
+            model.logger.record(f"evolution/{key}", row[key])
+        model.logger.dump(steps)
+        print_generation(row, generations)
+
+    start = time.perf_counter()
+    history = search_readout(model, config.env, settings, seed, stop, report)
+    write_history(run_dir / EVOLUTION_FILE, None, settings, seed, history)
+    return time.perf_counter() - start, len(history) == settings.generations
+
+
 def train(
     config: Config,
     run_dir: Path | None = None,
@@ -343,6 +371,9 @@ def _train(
         model.num_timesteps = checkpointer.learned_steps()
     write_model_folder(model, checkpoint_folder(checkpoints, model.num_timesteps))
     finished = model.num_timesteps >= total
+    search_wall = None
+    if finished and config.evolution is not None and not stop.requested:
+        search_wall, finished = _search(config, model, run_dir, stop)
     if finished:
         write_model_folder(model, run_dir / "final")
         if evaluation.latest_steps != model.num_timesteps:  # the summary evaluates the final model
@@ -358,6 +389,7 @@ def _train(
         "steps_this_session": int(model.num_timesteps - start_steps),
         "wall_time_s": wall,
         "steps_per_s": (model.num_timesteps - start_steps) / wall if wall > 0 else None,
+        **({"evolution_wall_time_s": search_wall} if search_wall is not None else {}),
         "finished": finished,
         "stopped_by": stop.name,
         "interrupted": stop.requested,

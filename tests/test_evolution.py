@@ -12,6 +12,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents import evolution
+from agents.config import EvolutionConfig
 from agents.registry import ENV_SPECS
 from evaluation.learned import load_run
 
@@ -77,11 +78,11 @@ def test_antithetic_gradient_climbs_a_quadratic():
 
 
 def test_evolve_writes_a_run_folder_that_evaluates(tmp_path):
-    settings = evolution.EvolutionSettings(generations=2, population=4, episodes=2, sigma=0.05)
+    settings = EvolutionConfig(generations=2, population=4, episodes=2, sigma=0.05)
     out = tmp_path / "evolved"
-    lines = []
-    result = evolution.evolve(GAIT_RUN, out, settings, log=lines.append)
-    assert len(lines) == 2 and lines[0].startswith("generation 1/2: return ")
+    rows = []
+    result = evolution.evolve(GAIT_RUN, out, settings, report=lambda row, n: rows.append(row))
+    assert [row["generation"] for row in rows] == [0, 1]
     saved = json.loads((out / evolution.EVOLUTION_FILE).read_text())
     assert saved["settings"]["population"] == 4 and len(saved["history"]) == 2
     assert all(np.isfinite(row["return_of_theta"]) for row in result["history"])
@@ -94,8 +95,9 @@ def test_evolve_writes_a_run_folder_that_evaluates(tmp_path):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--population", "5"], "--population must be even"),
-        (["--sigma", "0"], "--sigma and --learning-rate must be positive"),
+        (["--population", "5"], "--population: must be even"),
+        (["--sigma", "0"], "--sigma: Input should be greater than 0"),
+        (["--generations", "0"], "--generations: Input should be greater than or equal to 1"),
         (["--env", "max_episode_seconds=1e9"], "max_episode_seconds"),
         (["--env", "no_such_argument=1"], "no_such_argument"),
         (["--run", str(GAIT_RUN.parent / "nothing_here")], "not a run folder"),
@@ -111,4 +113,4 @@ def test_bad_input_is_one_line(argv, message, tmp_path, capsys):
 def test_refuses_a_non_empty_output_folder(tmp_path):
     (tmp_path / "keep.txt").write_text("x")
     with pytest.raises(evolution.EvolutionError, match="exists and is not empty"):
-        evolution.evolve(GAIT_RUN, tmp_path, evolution.EvolutionSettings(generations=1))
+        evolution.evolve(GAIT_RUN, tmp_path, EvolutionConfig(generations=1))

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import torch
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+from training_helpers import set_args
 
 import train
 from agents.checkpoints import latest_checkpoint
@@ -41,10 +42,17 @@ TINY = [
 ]
 
 
+TINY_EVOLUTION = ["evolution.generations=1", "evolution.population=2", "evolution.episodes=1"]
+
+
 def tiny_overrides(config: Path) -> list[str]:
-    """TINY, and evaluation on the env's first named scenario only."""
-    first_scenario = ENV_SPECS[load_config(config).env.id].scenarios[0]
+    """TINY (and TINY_EVOLUTION if the config searches), and evaluation on the env's first
+    named scenario only."""
+    loaded = load_config(config)
+    first_scenario = ENV_SPECS[loaded.env.id].scenarios[0]
     extra = [f"train.eval_scenarios=[{first_scenario}]"]
+    if loaded.evolution is not None:
+        extra += TINY_EVOLUTION
     return [arg for item in TINY + extra for arg in ("--set", item)]
 
 
@@ -168,6 +176,15 @@ BAD_INPUTS = [
     ("name going up", ["--set", "experiment.name=../.."], "experiment.name"),
     ("absolute name", ["--set", "experiment.name=/tmp/x"], "experiment.name"),
     ("run dir is a file", ["--run-dir", "configs/smoke.yaml"], "--run-dir"),
+    ("odd ES population", ["--set", "evolution.population=5"], "evolution.population"),
+    ("ES sigma zero", ["--set", "evolution.sigma=0"], "evolution.sigma"),
+    ("ES env unknown", ["--set", "evolution.env={no_such: 1}"], "evolution.env.no_such"),
+    ("ES env bad", ["--set", "evolution.env={dt: -1}"], "evolution.env.dt"),
+    (
+        "ES on SAC",
+        ["--set", "algo.name=sac", "--set", "evolution.generations=1"],
+        "evolution: only for PPO",
+    ),
     # Checked by the env's argument dataclasses (envs/*/task.py), reported with the key path.
     ("env float nan", ["--set", "env.kwargs.alpha_deg=.nan"], "env.kwargs.alpha_deg"),
     ("env dt negative", ["--set", "env.kwargs.dt=-1"], "env.kwargs.dt"),
@@ -239,12 +256,20 @@ def test_help_documents_every_option():
 
 
 def _config_keys(model, prefix: str = "") -> list[str]:
+    """Every leaf key of a config schema, optional sections (``X | None``) included."""
+    import typing
+
     from pydantic import BaseModel
 
     keys = []
     for name, field in model.model_fields.items():
-        if isinstance(field.annotation, type) and issubclass(field.annotation, BaseModel):
-            keys += _config_keys(field.annotation, f"{prefix}{name}.")
+        section = [
+            t
+            for t in (field.annotation, *typing.get_args(field.annotation))
+            if isinstance(t, type) and issubclass(t, BaseModel)
+        ]
+        if section:
+            keys += _config_keys(section[0], f"{prefix}{name}.")
         else:
             keys.append(f"{prefix}{name}")
     return keys
@@ -289,6 +314,47 @@ def test_ppo_checkpoint_holds_the_weights_of_its_step_count(finished_run, tmp_pa
     ours = PPO.load(mid / "model.zip", device="cpu").policy.state_dict()
     reference = PPO.load(finished_run / "final" / "model.zip", device="cpu").policy.state_dict()
     assert all(torch.equal(ours[k], reference[k]) for k in reference)
+
+
+def test_evolution_section_searches_after_ppo_and_keeps_the_ppo_policy(finished_run, tmp_path):
+    """With an ``evolution`` section the run ends with the searched read-out in final/ (what
+    the summary evaluates), the PPO policy in the checkpoint at total_timesteps (the same
+    weights as the plain run's), the search in evolution.json and TensorBoard."""
+    from stable_baselines3 import PPO
+
+    run_dir = tmp_path / "searched"
+    search = [
+        "evolution.generations=2",
+        "evolution.population=4",
+        "evolution.episodes=2",
+        "evolution.sigma=0.05",
+        "evolution.env={max_episode_seconds: 3.0}",
+    ]
+    args = ["--config", str(SMOKE), "--run-dir", str(run_dir), *QUIET]
+    assert run_train([*args, "--set", "train.total_timesteps=2048", *set_args(search)]) == 0
+
+    def weights(folder: Path) -> dict:
+        return PPO.load(folder / "model.zip", device="cpu").policy.state_dict()
+
+    plain, ppo, searched = (
+        weights(finished_run / "final"),
+        weights(run_dir / "checkpoints" / f"{2048:012d}"),
+        weights(run_dir / "final"),
+    )
+    assert all(torch.equal(ppo[k], plain[k]) for k in plain)
+    changed = [k for k in plain if not torch.equal(searched[k], plain[k])]
+    assert changed == ["action_net.weight", "action_net.bias"]
+    history = json.loads((run_dir / "evolution.json").read_text())
+    assert history["settings"]["seed"] == 20_000 and len(history["history"]) == 2
+    assert history["history"][0]["env_steps"] == 5 * 2 * 30  # 5 robots x 2 seeds x 3 s at 0.1 s
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["evolution_wall_time_s"] > 0 and summary["finished"]
+    assert (
+        summary["eval"]["mean_return"]
+        != json.loads((finished_run / "summary.json").read_text())["eval"]["mean_return"]
+    )
+    steps = [step for step, _ in scalar_tags(run_dir)["evolution/return_of_theta"]]
+    assert steps == [2048 + 300, 2048 + 600]
 
 
 def test_resuming_a_finished_run_changes_nothing(finished_run, capsys):
