@@ -263,6 +263,11 @@ def _search(config: Config, model, run_dir: Path, stop: StopRequest) -> tuple[fl
         model.logger.dump(steps)
         print_generation(row, generations)
 
+    print(
+        f"PPO done ({steps} steps); evolution strategies on the actor's last layer, "
+        f"{settings.generations} generations",
+        flush=True,
+    )
     start = time.perf_counter()
     history = search_readout(model, config.env, settings, seed, stop, report)
     write_history(run_dir / EVOLUTION_FILE, None, settings, seed, history)
