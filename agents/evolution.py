@@ -258,6 +258,7 @@ def evolve(run: Path, out: Path, settings: EvolutionConfig, seed: int = 0, repor
         raise EvolutionError(f"--env: {exc}") from None
     if out.exists() and any(out.iterdir()):
         raise EvolutionError(f"{out}: the output folder exists and is not empty")
+    th.set_num_threads(config.train.torch_threads)  # as in training: the same arithmetic
     venv = ENV_SPECS[config.env.id].native_vec_env(1, **config.env.kwargs)
     model = load_checkpoint(config, folder, venv)  # with the run's VecNormalize statistics
     history = search_readout(model, config.env, settings, seed, report=report)
