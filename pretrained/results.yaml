@@ -28,6 +28,10 @@ runs:
     suite: gait-modulation          # held-out random starts at v* = 0.045, 0.100, 0.155 m/s
     baselines: [los-sweep]          # LOS on the gait sweep's cheapest gait for v*
     targets: ../configs/targets/snake_gait.yaml
+  snake_wave_es:                    # gait modulation: the wave policy, its last layer searched by ES
+    suite: gait-modulation
+    baselines: [los-sweep]
+    targets: ../configs/targets/snake_gait.yaml
   batoid_sensing_ppo:               # batoid under sensing: the policy and LQR see the EKF estimate
     suite: courses-sensing          # line, square, zigzag with sensors and actuator errors on
     baselines: [lqr]

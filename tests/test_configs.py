@@ -127,6 +127,34 @@ def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> No
     )
 
 
+@pytest.mark.slow
+def test_pretrained_wave_es_policy_holds_speed_path_and_energy_at_the_middle_speed(tmp_path):
+    """The shipped gait policy searched by evolution strategies, on the first held-out start of
+    each commanded speed of the ``gait-modulation`` suite: converges at every speed and holds
+    the path within the track's 0.03 m; at 0.100 m/s (where its five seeds meet every target)
+    it holds v* within 5 % and spends at most the target's 0.9x the gait sweep's front
+    (configs/targets/snake_gait.yaml), on the policy's first held-out start."""
+    import evaluate
+    from evaluation.seeds import load_targets
+
+    root = CONFIGS[0].parent.parent
+    out = tmp_path / "report"
+    argv = ["--run", str(root / "pretrained/snake_wave_es"), "--suite", "gait-modulation"]
+    assert evaluate.main([*argv, "--no-baseline", "--out", str(out)]) == 0
+    results = read_evaluation(out)["results"]["policy"]
+    for scenario, result in results.items():
+        (episode,) = result["episodes"]
+        assert episode["converged"] is True, scenario
+        assert episode["steady_state_mean_abs_cross_track_m"] < 0.03, scenario
+    (middle,) = results["speed-0.100"]["episodes"]
+    assert abs(middle["speed_error_frac"]) < 0.05
+    _, targets = load_targets(root / "configs/targets/snake_gait.yaml")
+    (energy,) = [
+        t for t in targets if t.scenario == "speed-0.100" and t.metric.endswith("energy_per_m_j")
+    ]
+    assert middle["steady_state_energy_per_m_j"] <= energy.threshold
+
+
 def test_pretrained_sensing_policy_finishes_the_line_from_both_headings() -> None:
     """The shipped batoid run under sensing (it observes the EKF's estimate; actuator errors
     on) loads like ``evaluate.py --run`` does and finishes ``line`` from 1 m off at +45 and
