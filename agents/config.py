@@ -305,7 +305,7 @@ class TrainConfig(_Strict):
 class EvolutionConfig(_Strict):
     """Evolution strategies on the trained PPO actor's last layer, run once training has
     reached ``train.total_timesteps`` (agents/evolution.py;
-    docs/tasks.md#evolution-strategies-on-the-wave-policy-five-seeds-not-shipped)."""
+    docs/tasks.md#evolution-strategies-on-the-wave-policy)."""
 
     generations: int = Field(40, ge=1, description="generations of the search")
     population: int = Field(

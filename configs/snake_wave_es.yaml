@@ -8,7 +8,15 @@
 #   .venv/bin/python evaluate.py --run runs/snake_wave_es/latest --suite gait-modulation \
 #       --episodes 20 [--baseline los-sweep]
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml.
-# STATUS: see the README's results and docs/tasks.md (five seeds).
+# STATUS: the gait track's shipped config (pretrained seed 0: pretrained/snake_wave_es). Five
+# seeds (docs/tasks.md#the-shipped-config-ppo-then-the-search-in-one-run-five-seeds), 60
+# held-out episodes each, mean over seeds [95 % t interval]:
+#   v* [m/s]  speed error                path [m]                 steady J/m
+#   0.045     +4.0 % [+0.5, +7.5] n.r.   0.024 [-0.024, 0.072] n.r.  22.2 [17.4, 27.0] n.r. (19.53)
+#   0.100     -0.9 % [-1.6, -0.3] met    0.0087 [0.0070, 0.0104] met 33.5 [33.0, 34.0] met (36.27)
+#   0.155     -1.2 % [-2.7, +0.3] met    0.011 [0.0097, 0.0116] met   53.9 [53.3, 54.6] missed (51.38)
+# 5 of 9 targets; 299 of 300 episodes converge, median 29.4 s. Training: 556 s alone on 2 cores
+# (PPO 295 s, the search 261 s), 13-15 min two at a time.
 experiment:
   name: snake_wave_es
   seed: 0

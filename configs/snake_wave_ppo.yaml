@@ -24,12 +24,13 @@
 # wave's shape; 97 % of the episodes converge (the gait policy: all).
 # Evolution strategies on its last layer (python -m agents.evolution --run RUN --out ES_RUN
 # --generations 60 --population 32 --episodes 8 --sigma 0.01 --learning-rate 0.003; five seeds,
-# docs/tasks.md#evolution-strategies-on-the-wave-policy-five-seeds-not-shipped): every episode
+# docs/tasks.md#evolution-strategies-on-the-wave-policy): every episode
 # converges, median 18.9 s (PPO alone 41.9 s); 0.100 m/s: -1.6 %, 34.8 J/m (n.r.); 0.045 m/s:
 # +7.2 % (n.r.), 23.7 J/m; 0.155 m/s: 54.7 J/m (missed).
 # Searched on starts at the path (--env "start_offset_range=[0.0, 0.1]" --env
 # start_heading_max_deg=10, 40 generations; five seeds): speed and path met at all three speeds,
-# energy met at 0.100 m/s (34.1 [33.4, 34.8] J/m), not resolved at 0.045, missed at 0.155.
+# energy met at 0.100 m/s (34.1 [33.4, 34.8] J/m), not resolved at 0.045, missed at 0.155 (the
+# search's seed 0 for all five). Shipped as configs/snake_wave_es.yaml, a seed per search.
 experiment:
   name: snake_wave_ppo
   seed: 0
