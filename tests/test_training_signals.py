@@ -95,6 +95,42 @@ def test_signal_during_the_final_evaluation_writes_the_summary(tmp_path):
     assert summary["num_timesteps"] == 1024 and summary["eval"] == {}
 
 
+@pytest.mark.slow
+def test_signal_during_the_search_leaves_the_ppo_checkpoint_and_resume_searches_again(tmp_path):
+    """A config with an ``evolution`` section, stopped by SIGTERM while it searches: exit 143,
+    no final/ (the run is not finished), the PPO checkpoint at total_timesteps kept and the
+    generations run so far in evolution.json; ``--resume`` runs the whole search again from
+    that checkpoint and finishes the run."""
+    run_dir = tmp_path / "run"
+    search = ["evolution.generations=2000", "evolution.population=2", "evolution.episodes=1"]
+    search += ["evolution.env={max_episode_seconds: 3.0}"]
+    args = ["--config", SMOKE, "--run-dir", str(run_dir), "--set", "train.total_timesteps=1024"]
+    args += ["--set", "train.eval_interval=100000000"]
+    args += [arg for item in search for arg in ("--set", item)]
+    with trainer(args, tmp_path) as proc:
+        wait_for(_has_checkpoint(run_dir), proc, timeout=120)
+        time.sleep(1.0)  # well inside the 2,000 generations
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "Traceback" not in err and not (run_dir / "final").exists()
+    assert read_state(latest_checkpoint(run_dir / "checkpoints"))["num_timesteps"] == 1024
+    done = len(json.loads((run_dir / "evolution.json").read_text())["history"])
+    assert 0 < done < 2000
+    assert not json.loads((run_dir / "summary.json").read_text())["finished"]
+    resumed = subprocess.run(
+        [sys.executable, str(ROOT / "train.py"), "--resume", str(run_dir), "--no-progress"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert resumed.returncode == 0, resumed.stderr
+    assert read_state(run_dir / "final") is not None
+    assert len(json.loads((run_dir / "evolution.json").read_text())["history"]) == 2000
+    assert json.loads((run_dir / "summary.json").read_text())["finished"]
+
+
 def _writing(run_dir: Path) -> bool:
     """A checkpoint or final folder is being written (its hidden temporary folder exists)."""
     hidden = [*run_dir.glob(".*"), *run_dir.glob("checkpoints/.*")]
