@@ -382,16 +382,17 @@ def _set_dotted(data: dict, dotted: str, value: Any, source: str) -> None:
     node[keys[-1]] = value
 
 
-def _parse_override(item: str) -> tuple[str, Any]:
+def parse_override(item: str, option: str = "--set") -> tuple[str, Any]:
+    """``key.path=value`` as (key, value parsed as YAML); ConfigError naming ``option``."""
     if "=" not in item:
-        raise ConfigError(f"--set {item!r}: expected key.path=value")
+        raise ConfigError(f"{option} {item!r}: expected key.path=value")
     key, raw = item.split("=", 1)
     if not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {item!r}: empty key")
+        raise ConfigError(f"{option} {item!r}: empty key")
     try:
         return key, yaml.safe_load(raw) if raw else ""
     except yaml.YAMLError as exc:
-        raise ConfigError(f"--set {key}: value is not valid YAML ({exc.problem})") from None
+        raise ConfigError(f"{option} {key}: value is not valid YAML ({exc.problem})") from None
 
 
 def _format_error(exc: pydantic.ValidationError, source: str, overridden: list[str]) -> str:
@@ -451,7 +452,7 @@ def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
         data = {}
     overridden = []
     for item in overrides or []:
-        key, value = _parse_override(item)
+        key, value = parse_override(item)
         if not isinstance(data, dict):
             break
         _set_dotted(data, key, value, f"--set {key}")
@@ -491,7 +492,7 @@ def load_resumed_config(
     """The saved config of a run with the ``--set`` overrides of a resume, and the keys they
     change (``{key: [old, new]}``); ConfigError naming the first key a resume cannot apply."""
     for item in overrides or []:
-        key, _ = _parse_override(item)
+        key, _ = parse_override(item)
         if not _resume_applies(key):
             raise ConfigError(_refusal(key, None))
     old_config, new_config = load_config(saved), load_config(saved, overrides)

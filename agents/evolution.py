@@ -38,10 +38,9 @@ from pathlib import Path
 import numpy as np
 import pydantic
 import torch as th
-import yaml
 
 from agents.checkpoints import NORMALIZER_FILE, run_model_folder, write_model_folder
-from agents.config import ConfigError, EnvConfig, EvolutionConfig, load_config
+from agents.config import ConfigError, EnvConfig, EvolutionConfig, load_config, parse_override
 from agents.registry import ENV_SPECS
 from agents.run_folder import RunFolderError, resolve_run_dir
 from agents.symmetric import MirrorSymmetricPolicy
@@ -271,16 +270,6 @@ def evolve(run: Path, out: Path, settings: EvolutionConfig, seed: int = 0, repor
     return write_history(out / EVOLUTION_FILE, run, settings, seed, history)
 
 
-def _env_override(text: str) -> tuple[str, object]:
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, not {text!r}")
-    try:
-        return key, yaml.safe_load(value)
-    except yaml.YAMLError:
-        raise argparse.ArgumentTypeError(f"{text!r}: the value is not YAML") from None
-
-
 def main(argv: list[str] | None = None) -> int:
     defaults = EvolutionConfig()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -296,7 +285,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="the search's random seed")
     parser.add_argument(
         "--env",
-        type=_env_override,
         action="append",
         default=[],
         metavar="KEY=VALUE",
@@ -304,16 +292,15 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     try:
-        settings = EvolutionConfig(
-            **{name: getattr(args, name) for name in fields}, env=dict(args.env)
-        )
+        env = dict(parse_override(item, "--env") for item in args.env)
+        settings = EvolutionConfig(**{name: getattr(args, name) for name in fields}, env=env)
         evolve(args.run, args.out, settings, args.seed)
     except pydantic.ValidationError as exc:
         error = exc.errors()[0]
         option = "--" + str(error["loc"][0]).replace("_", "-")
         print(f"evolution: {option}: {error['msg'].removeprefix('Value error, ')}", file=sys.stderr)
         return 2
-    except EvolutionError as exc:
+    except (ConfigError, EvolutionError) as exc:
         print(f"evolution: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from training_helpers import set_args
 
 from agents.checkpoints import latest_checkpoint, read_state, run_model_folder
 from tests.trainer_process import ROOT, trainer, wait_for
@@ -106,7 +107,7 @@ def test_signal_during_the_search_leaves_the_ppo_checkpoint_and_resume_searches_
     search += ["evolution.env={max_episode_seconds: 3.0}"]
     args = ["--config", SMOKE, "--run-dir", str(run_dir), "--set", "train.total_timesteps=1024"]
     args += ["--set", "train.eval_interval=100000000"]
-    args += [arg for item in search for arg in ("--set", item)]
+    args += set_args(search)
     with trainer(args, tmp_path) as proc:
         wait_for(_has_checkpoint(run_dir), proc, timeout=120)
         time.sleep(1.0)  # well inside the 2,000 generations
