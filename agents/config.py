@@ -350,8 +350,6 @@ class Config(_Strict):
         if self.evolution is not None:
             if self.algo.name != "ppo":
                 raise ValueError("evolution: only for PPO")
-            if self.env.residual is not None:
-                raise ValueError("evolution: not for a residual policy")
             try:
                 self.env.kwargs_with(self.evolution.env)
             except ValueError as err:

@@ -13,7 +13,9 @@ the run's, unchanged. Per generation: ``population`` candidates in antithetic pa
 sigma eps), each swum deterministically on the same ``episodes`` start seeds (common random
 numbers), their mean returns ranked (centred ranks), and theta moved by Adam along the
 estimated gradient. The unperturbed theta is swum beside them, so the log shows the policy's
-own return on those episodes. Every robot of a generation runs in one native batched env.
+own return on those episodes. Every robot of a generation runs in one native batched env. On a
+residual run (``env.residual``) the actor's actions are corrections to the base controller's,
+as in training (agents/residual.py).
 
     python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
         [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--seed 0] [--env KEY=VALUE ...]
@@ -42,6 +44,7 @@ import torch as th
 from agents.checkpoints import NORMALIZER_FILE, run_model_folder, write_model_folder
 from agents.config import ConfigError, EnvConfig, EvolutionConfig, load_config, parse_override
 from agents.registry import ENV_SPECS
+from agents.residual import residual_action
 from agents.run_folder import RunFolderError, resolve_run_dir
 from agents.symmetric import MirrorSymmetricPolicy
 from agents.training import load_checkpoint
@@ -106,17 +109,26 @@ class ReadoutActor:
         return mean.numpy().clip(-1.0, 1.0)
 
 
-def episode_returns(task, normalize, actor: ReadoutActor, theta, seeds) -> tuple[np.ndarray, int]:
+def episode_returns(
+    task, normalize, actor: ReadoutActor, theta, seeds, residual=None
+) -> tuple[np.ndarray, int]:
     """The undiscounted return of each robot's episode, robot r swimming with read-out
     ``theta[r]`` from start seed ``seeds[r]`` (``normalize``: raw to policy observations;
-    rewards after its episode ends are dropped), and the env steps of all the episodes."""
+    rewards after its episode ends are dropped), and the env steps of all the episodes.
+    ``residual``: (base controller, scale) of a residual policy, whose actions are then the
+    actor's corrections to the base's on the raw observations (agents/residual.py)."""
     obs = task.reset(np.arange(len(seeds)), list(seeds))
     returns = np.zeros(len(seeds))
     running = np.ones(len(seeds), dtype=bool)
     readouts = actor.readouts(theta)
+    if residual is not None:
+        residual[0].reset()
     steps = 0
     while running.any():
         actions = actor.act(normalize(obs), readouts)
+        if residual is not None:
+            base, scale = residual
+            actions = residual_action(base.act(obs), actions, scale).astype(np.float32)
         obs, rewards, terminated, truncated, _ = task.step(actions)
         returns += np.where(running, rewards, 0.0)
         steps += int(running.sum())
@@ -165,8 +177,6 @@ def _load_base(run: Path):
         raise EvolutionError(f"{run}: not a run folder ({exc})") from None
     if config.algo.name != "ppo":
         raise EvolutionError(f"{run}: evolution strategies take a PPO run, not {config.algo.name}")
-    if config.env.residual is not None:
-        raise EvolutionError(f"{run}: a residual run is not supported")
     folder = run_model_folder(run)
     if folder is None or not (folder / NORMALIZER_FILE).is_file():
         raise EvolutionError(f"{run}: no complete model with observation statistics")
@@ -183,7 +193,10 @@ def search_readout(
     generation, the model then holding the read-out reached so far."""
     pairs, episodes = settings.population // 2, settings.episodes
     robots = (settings.population + 1) * episodes
-    venv = ENV_SPECS[env.id].native_vec_env(robots, **env.kwargs_with(settings.env))
+    search_kwargs = env.kwargs_with(settings.env)
+    venv = ENV_SPECS[env.id].native_vec_env(robots, **search_kwargs)
+    spec = env.residual_base()  # a residual run: the candidates are corrections to its base
+    residual = None if spec is None else (spec.base_for(env.id, search_kwargs), spec.scale)
     normalizer = model.get_vec_normalize_env()
     normalize = normalizer.normalize_obs if normalizer is not None else np.asarray
     actor = ReadoutActor(model.policy)
@@ -206,6 +219,7 @@ def search_readout(
             actor,
             np.repeat(candidates, episodes, axis=0),
             np.tile(seeds, settings.population + 1),
+            residual,
         )
         returns = returns.reshape(settings.population + 1, episodes).mean(axis=1)
         theta = theta + adam.step(antithetic_gradient(noise, returns[1:], settings.sigma))

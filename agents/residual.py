@@ -47,14 +47,19 @@ class Residual:
         """The evaluated policy: ``agent``'s corrections on this base controller, on ``env``."""
         return ResidualPolicy(agent, self.make_base(env), self.scale)
 
-    def wrap(self, venv: VecEnv, env_id: str, env_kwargs: dict) -> ResidualVecEnv:
-        """Training envs whose actions are corrections (the base reads the raw observations,
-        so this sits below VecNormalize); the base is built from one env of the same
-        arguments (a controller reads an env's arguments and observation layout only)."""
+    def base_for(self, env_id: str, env_kwargs: dict) -> Policy:
+        """The base controller for a batch of robots of ``env_id`` with ``env_kwargs``, built
+        from one env of the same arguments (a controller reads an env's arguments and
+        observation layout only; it acts on a batch of observations as on one)."""
         probe = gym.make(env_id, **env_kwargs)
         base = self.make_base(probe)
         probe.close()
-        return ResidualVecEnv(venv, base, self.scale, self.stateful)
+        return base
+
+    def wrap(self, venv: VecEnv, env_id: str, env_kwargs: dict) -> ResidualVecEnv:
+        """Training envs whose actions are corrections (the base reads the raw observations,
+        so this sits below VecNormalize)."""
+        return ResidualVecEnv(venv, self.base_for(env_id, env_kwargs), self.scale, self.stateful)
 
 
 class ResidualPolicy:

@@ -17,6 +17,7 @@ from agents.registry import ENV_SPECS
 from evaluation.learned import load_run
 
 GAIT_RUN = Path(__file__).resolve().parents[1] / "pretrained" / "snake_gait_ppo"
+RESIDUAL_RUN = GAIT_RUN.parent / "snake_steer_residual_ppo"  # a correction to tuned LOS
 
 
 def _states(venv, steps: int = 30) -> np.ndarray:
@@ -61,6 +62,36 @@ def test_readout_actor_is_a_plain_policy():
     np.testing.assert_allclose(
         actor.act(obs, actor.readouts(np.tile(theta, (8, 1)))), expected, atol=1e-6
     )
+
+
+def test_a_residual_search_swims_corrections_to_the_base():
+    """On a residual run a zero read-out swims the base controller's episodes exactly, and the
+    trained read-out's corrections change them."""
+    config, folder, _ = evolution._load_base(RESIDUAL_RUN)
+    kwargs = config.env.kwargs_with({"max_episode_seconds": 8.0})
+    venv = ENV_SPECS[config.env.id].native_vec_env(4, **kwargs)
+    normalizer = VecNormalize.load(str(folder / "vecnormalize.pkl"), venv)
+    actor = evolution.ReadoutActor(PPO.load(folder / "model.zip", device="cpu").policy)
+    spec = config.env.residual_base()
+    residual = (spec.base_for(config.env.id, kwargs), spec.scale)
+    seeds = [11, 12, 13, 14]
+
+    def returns_of(theta):
+        thetas = np.tile(theta, (4, 1))
+        return evolution.episode_returns(
+            venv.task, normalizer.normalize_obs, actor, thetas, seeds, residual
+        )[0]
+
+    base, _ = residual
+    base.reset()
+    obs = venv.task.reset(np.arange(4), seeds)
+    expected, running = np.zeros(4), np.ones(4, dtype=bool)
+    while running.any():
+        obs, rewards, terminated, truncated, _ = venv.task.step(base.act(obs).astype(np.float32))
+        expected += np.where(running, rewards, 0.0)
+        running &= ~(terminated | truncated)
+    np.testing.assert_allclose(returns_of(np.zeros_like(actor.parameters())), expected)
+    assert np.abs(returns_of(actor.parameters()) - expected).max() > 1.0
 
 
 def test_antithetic_gradient_climbs_a_quadratic():
