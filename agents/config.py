@@ -314,6 +314,12 @@ class EvolutionConfig(_Strict):
     episodes: int = Field(12, ge=1, description="start seeds per generation, shared by all")
     sigma: float = Field(0.02, gt=0, description="std of the weight perturbation")
     learning_rate: float = Field(0.005, gt=0, description="Adam's step on the weights")
+    fitness: Literal["mean_return", "episode_ranks"] = Field(
+        "mean_return",
+        description="what ranks the candidates: their mean return over the episodes, or "
+        "their mean rank within each episode (every start seed weighs the same, whatever "
+        "its return's scale)",
+    )
     env: dict[str, Any] = Field(
         default_factory=dict,
         description="env arguments of the search's episodes, over env.kwargs "

@@ -11,7 +11,8 @@ Here the perturbed weights are the actor's last layer (``action_net``: the read-
 features PPO learned); the features, the observation normalization and the env's reward are
 the run's, unchanged. Per generation: ``population`` candidates in antithetic pairs (theta +-
 sigma eps), each swum deterministically on the same ``episodes`` start seeds (common random
-numbers), their mean returns ranked (centred ranks), and theta moved by Adam along the
+numbers), their mean returns ranked (centred ranks; or, with ``fitness: episode_ranks``,
+ranked within each episode and the ranks averaged), and theta moved by Adam along the
 estimated gradient. The unperturbed theta is swum beside them, so the log shows the policy's
 own return on those episodes. Every robot of a generation runs in one native batched env. On a
 residual run (``env.residual``) the actor's actions are corrections to the base controller's,
@@ -143,6 +144,14 @@ def centred_ranks(values: np.ndarray) -> np.ndarray:
     return ranks / (len(values) - 1) - 0.5
 
 
+def episode_ranks(returns: np.ndarray) -> np.ndarray:
+    """The candidates' fitness as their centred rank within each episode, averaged over the
+    episodes (``returns``: candidates x episodes): an episode whose returns spread widely (a
+    fast commanded speed, where a per cent of speed error or a watt costs the most) then
+    counts as much as one whose returns spread little."""
+    return np.mean([centred_ranks(column) for column in returns.T], axis=0)
+
+
 def antithetic_gradient(noise: np.ndarray, returns: np.ndarray, sigma: float) -> np.ndarray:
     """The ES estimate of the return's gradient at theta: ``noise`` (pairs, n) the directions,
     ``returns`` (2 pairs,) of theta + sigma eps for every pair, then of theta - sigma eps, both
@@ -221,13 +230,18 @@ def search_readout(
             np.tile(seeds, settings.population + 1),
             residual,
         )
-        returns = returns.reshape(settings.population + 1, episodes).mean(axis=1)
-        theta = theta + adam.step(antithetic_gradient(noise, returns[1:], settings.sigma))
+        returns = returns.reshape(settings.population + 1, episodes)
+        if settings.fitness == "episode_ranks":
+            fitness = episode_ranks(returns[1:])
+        else:
+            fitness = returns[1:].mean(axis=1)
+        theta = theta + adam.step(antithetic_gradient(noise, fitness, settings.sigma))
+        means = returns.mean(axis=1)
         row = {
             "generation": generation,
-            "return_of_theta": float(returns[0]),
-            "return_of_candidates": float(returns[1:].mean()),
-            "best_candidate": float(returns[1:].max()),
+            "return_of_theta": float(means[0]),
+            "return_of_candidates": float(means[1:].mean()),
+            "best_candidate": float(means[1:].max()),
             "env_steps": steps,
             "seconds": round(time.perf_counter() - started, 1),
         }

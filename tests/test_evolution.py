@@ -94,6 +94,16 @@ def test_a_residual_search_swims_corrections_to_the_base():
     assert np.abs(returns_of(actor.parameters()) - expected).max() > 1.0
 
 
+def test_episode_ranks_weigh_every_episode_the_same():
+    """Candidate 0 wins one episode by far and loses two by little: it has the best mean
+    return, and the worse mean rank."""
+    returns = np.array([[100.0, -1.0, -1.0], [0.0, 0.0, 0.0], [-50.0, -2.0, -2.0]])
+    assert np.argmax(returns.mean(axis=1)) == 0
+    ranks = evolution.episode_ranks(returns)
+    assert np.argmax(ranks) == 1
+    np.testing.assert_allclose(ranks, [1 / 6, 1 / 3, -1 / 2])
+
+
 def test_antithetic_gradient_climbs_a_quadratic():
     """Adam along the estimate reaches the maximum of -|theta - peak|^2 in 20 dimensions."""
     rng = np.random.default_rng(0)
@@ -129,6 +139,7 @@ def test_evolve_writes_a_run_folder_that_evaluates(tmp_path):
         (["--population", "5"], "--population: must be even"),
         (["--sigma", "0"], "--sigma: Input should be greater than 0"),
         (["--generations", "0"], "--generations: Input should be greater than or equal to 1"),
+        (["--fitness", "best"], "--fitness: Input should be 'mean_return' or 'episode_ranks'"),
         (["--env", "max_episode_seconds=1e9"], "max_episode_seconds"),
         (["--env", "no_such_argument=1"], "no_such_argument"),
         (["--run", str(GAIT_RUN.parent / "nothing_here")], "not a run folder"),
