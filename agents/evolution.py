@@ -19,7 +19,8 @@ residual run (``env.residual``) the actor's actions are corrections to the base 
 as in training (agents/residual.py).
 
     python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
-        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--seed 0] [--env KEY=VALUE ...]
+        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--fitness mean_return] [--seed 0]
+        [--env KEY=VALUE ...]
 
 ``--env`` changes an argument of the search's episodes only (e.g. ``max_episode_seconds=120``;
 the value is parsed as YAML). ``NEW_RUN`` is a run folder (the base's ``config.yaml``, and
