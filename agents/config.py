@@ -314,6 +314,11 @@ class EvolutionConfig(_Strict):
     episodes: int = Field(12, ge=1, description="start seeds per generation, shared by all")
     sigma: float = Field(0.02, gt=0, description="std of the weight perturbation")
     learning_rate: float = Field(0.005, gt=0, description="Adam's step on the weights")
+    layers: Literal["readout", "actor"] = Field(
+        "readout",
+        description="the weights searched: the actor's last layer on PPO's features "
+        "(readout), or every layer of the actor (actor)",
+    )
     fitness: Literal["mean_return", "episode_ranks"] = Field(
         "mean_return",
         description="what ranks the candidates: their mean return over the episodes, or "

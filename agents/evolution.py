@@ -8,8 +8,8 @@ candidate is the policy with its weights perturbed once, swum for whole episodes
 update follows the episode returns.
 
 Here the perturbed weights are the actor's last layer (``action_net``: the read-out of the
-features PPO learned); the features, the observation normalization and the env's reward are
-the run's, unchanged. Per generation: ``population`` candidates in antithetic pairs (theta +-
+features PPO learned), or with ``layers: actor`` every layer of the actor; the observation
+normalization and the env's reward are the run's, unchanged. Per generation: ``population`` candidates in antithetic pairs (theta +-
 sigma eps), each swum deterministically on the same ``episodes`` start seeds (common random
 numbers), their mean returns ranked (centred ranks; or, with ``fitness: episode_ranks``,
 ranked within each episode and the ranks averaged), and theta moved by Adam along the
@@ -19,8 +19,8 @@ residual run (``env.residual``) the actor's actions are corrections to the base 
 as in training (agents/residual.py).
 
     python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
-        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--fitness mean_return] [--seed 0]
-        [--env KEY=VALUE ...]
+        [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--layers readout]
+        [--fitness mean_return] [--seed 0] [--env KEY=VALUE ...]
 
 ``--env`` changes an argument of the search's episodes only (e.g. ``max_episode_seconds=120``;
 the value is parsed as YAML). ``NEW_RUN`` is a run folder (the base's ``config.yaml``, and
@@ -59,60 +59,82 @@ class EvolutionError(Exception):
     """Bad input to the search (a one-line message for the command line)."""
 
 
-class ReadoutActor:
-    """A PPO actor whose last layer is given per robot: deterministic actions for a batch of
-    robots, robot r with read-out ``theta[r]`` (weights then biases, flattened)."""
+class SearchedActor:
+    """A PPO actor whose searched layers are given per robot: deterministic actions for a
+    batch of robots, robot r with the searched weights ``theta[r]`` (each layer's weights,
+    then its biases, flattened, layer after layer).
 
-    def __init__(self, policy) -> None:
+    ``layers``: ``"readout"`` searches the last layer (``action_net``) on the features of the
+    frozen hidden layers; ``"actor"`` searches every layer of the actor (its hidden layers
+    and the read-out), so that the features can change too."""
+
+    def __init__(self, policy, layers: str = "readout") -> None:
         self.policy = policy
-        layer = policy.action_net
-        self.shape = tuple(layer.weight.shape)  # (actions, features)
+        self.whole = layers == "actor"
+        hidden = list(policy.mlp_extractor.policy_net) if self.whole else []
+        self.layers = [m for m in hidden if isinstance(m, th.nn.Linear)] + [policy.action_net]
         self.mirror = policy.action_signs if isinstance(policy, MirrorSymmetricPolicy) else None
 
     def parameters(self) -> np.ndarray:
-        layer = self.policy.action_net
         return np.concatenate(
-            [layer.weight.detach().numpy().ravel(), layer.bias.detach().numpy()]
+            [
+                part.detach().numpy().ravel()
+                for layer in self.layers
+                for part in (layer.weight, layer.bias)
+            ]
         ).astype(np.float64)
 
     def set_parameters(self, theta: np.ndarray) -> None:
-        n_actions, n_features = self.shape
-        layer = self.policy.action_net
         with th.no_grad():
-            weight = th.as_tensor(theta[: n_actions * n_features], dtype=th.float32)
-            layer.weight.copy_(weight.reshape(n_actions, n_features))
-            layer.bias.copy_(th.as_tensor(theta[n_actions * n_features :], dtype=th.float32))
+            for layer, (weight, bias) in zip(
+                self.layers, self.robot_layers(theta[None]), strict=True
+            ):
+                layer.weight.copy_(weight[0])
+                layer.bias.copy_(bias[0])
 
-    def _features(self, obs: th.Tensor) -> th.Tensor:
-        features = self.policy.extract_features(obs, self.policy.pi_features_extractor)
-        return self.policy.mlp_extractor.forward_actor(features)
+    def robot_layers(self, theta: np.ndarray) -> list[tuple[th.Tensor, th.Tensor]]:
+        """Per-robot weights (B, out, in) and biases (B, out) of each searched layer, from
+        searched weights ``theta`` (B, n); made once per episode rather than at every step."""
+        theta = th.as_tensor(theta, dtype=th.float32)
+        parts, start = [], 0
+        for layer in self.layers:
+            n_out, n_in = layer.weight.shape
+            weight = theta[:, start : start + n_out * n_in].reshape(-1, n_out, n_in)
+            start += n_out * n_in
+            parts.append((weight, theta[:, start : start + n_out]))
+            start += n_out
+        return parts
 
-    def readouts(self, theta: np.ndarray) -> tuple[th.Tensor, th.Tensor]:
-        """Per-robot weights (B, actions, features) and biases (B, actions) of read-outs (B, n),
-        made once per episode rather than at every step."""
-        n_actions, n_features = self.shape
-        weight = th.as_tensor(theta[:, : n_actions * n_features], dtype=th.float32)
-        bias = th.as_tensor(theta[:, n_actions * n_features :], dtype=th.float32)
-        return weight.reshape(-1, n_actions, n_features), bias
+    def _mean(self, obs: th.Tensor, layers: list[tuple[th.Tensor, th.Tensor]]) -> th.Tensor:
+        """The action means of a batch of observations, robot r with ``layers``' row r."""
+        x = self.policy.extract_features(obs, self.policy.pi_features_extractor)
+        if not self.whole:
+            x = self.policy.mlp_extractor.forward_actor(x)
+        searched = iter(layers)
+        for module in self.policy.mlp_extractor.policy_net if self.whole else []:
+            if isinstance(module, th.nn.Linear):
+                weight, bias = next(searched)
+                x = th.einsum("bij,bj->bi", weight, x) + bias
+            else:  # the activation
+                x = module(x)
+        weight, bias = next(searched)
+        return th.einsum("bij,bj->bi", weight, x) + bias
 
-    def act(self, obs: np.ndarray, readouts: tuple[th.Tensor, th.Tensor]) -> np.ndarray:
-        """Actions (B, actions) for normalized observations (B, obs), robot r with read-out
-        ``readouts`` [r] (:meth:`readouts`)."""
-        weight, bias = readouts
+    def act(self, obs: np.ndarray, layers: list[tuple[th.Tensor, th.Tensor]]) -> np.ndarray:
+        """Actions (B, actions) for normalized observations (B, obs), robot r with row r of
+        ``layers`` (:meth:`robot_layers`)."""
         with th.no_grad():
             obs_t = th.as_tensor(obs, dtype=th.float32)
             if self.mirror is None:
-                mean = th.einsum("bij,bj->bi", weight, self._features(obs_t)) + bias
-            else:  # MirrorSymmetricPolicy: (f(s) + A f(M s)) / 2, both in one forward pass
-                direct, image = self._features(self.policy._with_image(obs_t)).chunk(2)
-                mean = th.einsum("bij,bj->bi", weight, direct) + bias
-                image = th.einsum("bij,bj->bi", weight, image) + bias
-                mean = 0.5 * (mean + image * self.mirror)
+                mean = self._mean(obs_t, layers)
+            else:  # MirrorSymmetricPolicy: (f(s) + A f(M s)) / 2
+                image = self.policy._with_image(obs_t)[len(obs_t) :]
+                mean = 0.5 * (self._mean(obs_t, layers) + self._mean(image, layers) * self.mirror)
         return mean.numpy().clip(-1.0, 1.0)
 
 
 def episode_returns(
-    task, normalize, actor: ReadoutActor, theta, seeds, residual=None
+    task, normalize, actor: SearchedActor, theta, seeds, residual=None
 ) -> tuple[np.ndarray, int]:
     """The undiscounted return of each robot's episode, robot r swimming with read-out
     ``theta[r]`` from start seed ``seeds[r]`` (``normalize``: raw to policy observations;
@@ -122,12 +144,12 @@ def episode_returns(
     obs = task.reset(np.arange(len(seeds)), list(seeds))
     returns = np.zeros(len(seeds))
     running = np.ones(len(seeds), dtype=bool)
-    readouts = actor.readouts(theta)
+    layers = actor.robot_layers(theta)
     if residual is not None:
         residual[0].reset()
     steps = 0
     while running.any():
-        actions = actor.act(normalize(obs), readouts)
+        actions = actor.act(normalize(obs), layers)
         if residual is not None:
             base, scale = residual
             actions = residual_action(base.act(obs), actions, scale).astype(np.float32)
@@ -209,7 +231,7 @@ def search_readout(
     residual = None if spec is None else (spec.base_for(env.id, search_kwargs), spec.scale)
     normalizer = model.get_vec_normalize_env()
     normalize = normalizer.normalize_obs if normalizer is not None else np.asarray
-    actor = ReadoutActor(model.policy)
+    actor = SearchedActor(model.policy, settings.layers)
     theta = actor.parameters()
     adam = Adam(theta.size, settings.learning_rate)
     rng = np.random.default_rng(seed)

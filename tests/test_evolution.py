@@ -29,38 +29,41 @@ def _states(venv, steps: int = 30) -> np.ndarray:
     return obs
 
 
-def test_readout_actor_is_the_mirror_symmetric_policy():
+@pytest.mark.parametrize("layers", ["readout", "actor"])
+def test_searched_actor_is_the_mirror_symmetric_policy(layers):
     config, folder, _ = evolution._load_base(GAIT_RUN)
     venv = ENV_SPECS[config.env.id].native_vec_env(16, **config.env.kwargs)
     normalizer = VecNormalize.load(str(folder / "vecnormalize.pkl"), venv)
     normalizer.training = False
     model = PPO.load(folder / "model.zip", env=normalizer, device="cpu")
-    actor = evolution.ReadoutActor(model.policy)
+    actor = evolution.SearchedActor(model.policy, layers)
     obs = normalizer.normalize_obs(_states(venv))
     theta = actor.parameters()
+    assert theta.size == (3 * 65 if layers == "readout" else 3 * 65 + 64 * 11 + 64 * 65)
     expected, _ = model.predict(obs, deterministic=True)
     np.testing.assert_allclose(
-        actor.act(obs, actor.readouts(np.tile(theta, (16, 1)))), expected, atol=1e-6
+        actor.act(obs, actor.robot_layers(np.tile(theta, (16, 1)))), expected, atol=1e-6
     )
-    # Robot 0 with another read-out, the others unchanged: only robot 0's action moves.
+    # Robot 0 with other weights, the others unchanged: only robot 0's action moves.
     other = np.tile(theta, (16, 1))
     other[0] += 0.5
-    moved = actor.act(obs, actor.readouts(other))
+    moved = actor.act(obs, actor.robot_layers(other))
     assert np.abs(moved[0] - expected[0]).max() > 0.05
     np.testing.assert_allclose(moved[1:], expected[1:], atol=1e-6)
 
 
-def test_readout_actor_is_a_plain_policy():
+@pytest.mark.parametrize("layers", ["readout", "actor"])
+def test_searched_actor_is_a_plain_policy(layers):
     venv = ENV_SPECS["SnakePathFollowing-v0"].native_vec_env(8)
     model = PPO("MlpPolicy", venv, n_steps=8, batch_size=8, seed=1, device="cpu")
-    actor = evolution.ReadoutActor(model.policy)
+    actor = evolution.SearchedActor(model.policy, layers)
     theta = np.random.default_rng(2).normal(0, 0.3, actor.parameters().size)
     actor.set_parameters(theta)
     np.testing.assert_allclose(actor.parameters(), theta, atol=1e-6)
     obs = _states(venv)
     expected, _ = model.predict(obs, deterministic=True)
     np.testing.assert_allclose(
-        actor.act(obs, actor.readouts(np.tile(theta, (8, 1)))), expected, atol=1e-6
+        actor.act(obs, actor.robot_layers(np.tile(theta, (8, 1)))), expected, atol=1e-6
     )
 
 
@@ -71,7 +74,7 @@ def test_a_residual_search_swims_corrections_to_the_base():
     kwargs = config.env.kwargs_with({"max_episode_seconds": 8.0})
     venv = ENV_SPECS[config.env.id].native_vec_env(4, **kwargs)
     normalizer = VecNormalize.load(str(folder / "vecnormalize.pkl"), venv)
-    actor = evolution.ReadoutActor(PPO.load(folder / "model.zip", device="cpu").policy)
+    actor = evolution.SearchedActor(PPO.load(folder / "model.zip", device="cpu").policy)
     spec = config.env.residual_base()
     residual = (spec.base_for(config.env.id, kwargs), spec.scale)
     seeds = [11, 12, 13, 14]
