@@ -9,9 +9,9 @@ update follows the episode returns.
 
 Here the perturbed weights are the actor's last layer (``action_net``: the read-out of the
 features PPO learned), or with ``layers: actor`` every layer of the actor; the observation
-normalization and the env's reward are the run's, unchanged. Per generation: ``population`` candidates in antithetic pairs (theta +-
-sigma eps), each swum deterministically on the same ``episodes`` start seeds (common random
-numbers), their mean returns ranked (centred ranks; or, with ``fitness: episode_ranks``,
+normalization and the env's reward are the run's, unchanged. Per generation: ``population``
+candidates in antithetic pairs (theta +- sigma eps), each swum deterministically on the same
+``episodes`` start seeds (common random numbers), their mean returns ranked (centred ranks; or, with ``fitness: episode_ranks``,
 ranked within each episode and the ranks averaged), and theta moved by Adam along the
 estimated gradient. The unperturbed theta is swum beside them, so the log shows the policy's
 own return on those episodes. Every robot of a generation runs in one native batched env. On a
@@ -136,8 +136,8 @@ class SearchedActor:
 def episode_returns(
     task, normalize, actor: SearchedActor, theta, seeds, residual=None
 ) -> tuple[np.ndarray, int]:
-    """The undiscounted return of each robot's episode, robot r swimming with read-out
-    ``theta[r]`` from start seed ``seeds[r]`` (``normalize``: raw to policy observations;
+    """The undiscounted return of each robot's episode, robot r swimming with the searched
+    weights ``theta[r]`` from start seed ``seeds[r]`` (``normalize``: raw to policy observations;
     rewards after its episode ends are dropped), and the env steps of all the episodes.
     ``residual``: (base controller, scale) of a residual policy, whose actions are then the
     actor's corrections to the base's on the raw observations (agents/residual.py)."""
@@ -218,11 +218,11 @@ def _load_base(run: Path):
 def search_readout(
     model, env: EnvConfig, settings: EvolutionConfig, seed: int, stop=None, report=None
 ) -> list[dict]:
-    """Evolve the read-out of ``model`` (a PPO model, with its VecNormalize if it has one) in
-    place, on episodes of ``env`` with ``settings.env`` over its arguments; one history row
+    """Evolve the read-out (or, with ``settings.layers`` "actor", every actor layer) of
+    ``model`` (a PPO model, with its VecNormalize if it has one) in place, on episodes of ``env`` with ``settings.env`` over its arguments; one history row
     per generation, each passed to ``report(row, generations)`` (default: printed). A
     requested ``stop`` (agents.stopping.StopRequest) ends the search after the running
-    generation, the model then holding the read-out reached so far."""
+    generation, the model then holding the weights reached so far."""
     pairs, episodes = settings.population // 2, settings.episodes
     robots = (settings.population + 1) * episodes
     search_kwargs = env.kwargs_with(settings.env)
@@ -299,7 +299,7 @@ def write_history(
 
 
 def evolve(run: Path, out: Path, settings: EvolutionConfig, seed: int = 0, report=None) -> dict:
-    """Evolve ``run``'s read-out; write the new run folder ``out``; return evolution.json's
+    """Evolve ``run``'s actor (``settings.layers``); write the new run folder ``out``; return evolution.json's
     contents."""
     config, folder, run = _load_base(run)
     try:
