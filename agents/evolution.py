@@ -11,12 +11,12 @@ Here the perturbed weights are the actor's last layer (``action_net``: the read-
 features PPO learned), or with ``layers: actor`` every layer of the actor; the observation
 normalization and the env's reward are the run's, unchanged. Per generation: ``population``
 candidates in antithetic pairs (theta +- sigma eps), each swum deterministically on the same
-``episodes`` start seeds (common random numbers), their mean returns ranked (centred ranks; or, with ``fitness: episode_ranks``,
-ranked within each episode and the ranks averaged), and theta moved by Adam along the
-estimated gradient. The unperturbed theta is swum beside them, so the log shows the policy's
-own return on those episodes. Every robot of a generation runs in one native batched env. On a
-residual run (``env.residual``) the actor's actions are corrections to the base controller's,
-as in training (agents/residual.py).
+``episodes`` start seeds (common random numbers), their mean returns ranked (centred ranks;
+or, with ``fitness: episode_ranks``, ranked within each episode and the ranks averaged), and
+theta moved by Adam along the estimated gradient. The unperturbed theta is swum beside them,
+so the log shows the policy's own return on those episodes. Every robot of a generation runs
+in one native batched env. On a residual run (``env.residual``) the actor's actions are
+corrections to the base controller's, as in training (agents/residual.py).
 
     python -m agents.evolution --run RUN --out NEW_RUN [--generations 40] [--population 32]
         [--episodes 12] [--sigma 0.02] [--learning-rate 0.005] [--layers readout]
@@ -219,10 +219,11 @@ def search_readout(
     model, env: EnvConfig, settings: EvolutionConfig, seed: int, stop=None, report=None
 ) -> list[dict]:
     """Evolve the read-out (or, with ``settings.layers`` "actor", every actor layer) of
-    ``model`` (a PPO model, with its VecNormalize if it has one) in place, on episodes of ``env`` with ``settings.env`` over its arguments; one history row
-    per generation, each passed to ``report(row, generations)`` (default: printed). A
-    requested ``stop`` (agents.stopping.StopRequest) ends the search after the running
-    generation, the model then holding the weights reached so far."""
+    ``model`` (a PPO model, with its VecNormalize if it has one) in place, on episodes of
+    ``env`` with ``settings.env`` over its arguments; one history row per generation, each
+    passed to ``report(row, generations)`` (default: printed). A requested ``stop``
+    (agents.stopping.StopRequest) ends the search after the running generation, the model
+    then holding the weights reached so far."""
     pairs, episodes = settings.population // 2, settings.episodes
     robots = (settings.population + 1) * episodes
     search_kwargs = env.kwargs_with(settings.env)
@@ -299,8 +300,8 @@ def write_history(
 
 
 def evolve(run: Path, out: Path, settings: EvolutionConfig, seed: int = 0, report=None) -> dict:
-    """Evolve ``run``'s actor (``settings.layers``); write the new run folder ``out``; return evolution.json's
-    contents."""
+    """Evolve ``run``'s actor (``settings.layers``); write the new run folder ``out``; return
+    evolution.json's contents."""
     config, folder, run = _load_base(run)
     try:
         config.env.kwargs_with(settings.env)
