@@ -9,8 +9,8 @@
 #   .venv/bin/python evaluate.py --run runs/snake_wave_es_integral/latest --suite gait-modulation \
 #       --episodes 20 [--baseline los-sweep]
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml.
-# STATUS: five seeds, not yet shipped (no pretrained run; training time measured only under
-# load). 60 held-out episodes each, mean over seeds [95 % t interval]
+# STATUS: five seeds, not yet shipped (no pretrained run). Training: 539 s alone on 2 cores
+# (PPO 265 s, the search 274 s). 60 held-out episodes each, mean over seeds [95 % t interval]
 # (docs/tasks.md#with-the-speed-errors-integral-observed-five-seeds):
 #   v* [m/s]  speed error               path [m]                  steady J/m
 #   0.045     +0.1 % [-0.2, +0.4] met   0.0097 [0.0020, 0.0175] met  18.9 [17.3, 20.4] n.r. (19.53)
