@@ -111,7 +111,7 @@ class SearchedActor:
         if not self.whole:
             x = self.policy.mlp_extractor.forward_actor(x)
         searched = iter(layers)
-        for module in self.policy.mlp_extractor.policy_net if self.whole else []:
+        for module in self.policy.mlp_extractor.policy_net if self.whole else ():
             if isinstance(module, th.nn.Linear):
                 weight, bias = next(searched)
                 x = th.einsum("bij,bj->bi", weight, x) + bias
@@ -145,13 +145,13 @@ def episode_returns(
     returns = np.zeros(len(seeds))
     running = np.ones(len(seeds), dtype=bool)
     layers = actor.robot_layers(theta)
-    if residual is not None:
-        residual[0].reset()
+    base, scale = residual if residual is not None else (None, 0.0)
+    if base is not None:
+        base.reset()
     steps = 0
     while running.any():
         actions = actor.act(normalize(obs), layers)
-        if residual is not None:
-            base, scale = residual
+        if base is not None:
             actions = residual_action(base.act(obs), actions, scale).astype(np.float32)
         obs, rewards, terminated, truncated, _ = task.step(actions)
         returns += np.where(running, rewards, 0.0)
@@ -255,12 +255,10 @@ def search_readout(
             residual,
         )
         returns = returns.reshape(settings.population + 1, episodes)
-        if settings.fitness == "episode_ranks":
-            fitness = episode_ranks(returns[1:])
-        else:
-            fitness = returns[1:].mean(axis=1)
-        theta = theta + adam.step(antithetic_gradient(noise, fitness, settings.sigma))
         means = returns.mean(axis=1)
+        by_rank = settings.fitness == "episode_ranks"
+        fitness = episode_ranks(returns[1:]) if by_rank else means[1:]
+        theta = theta + adam.step(antithetic_gradient(noise, fitness, settings.sigma))
         row = {
             "generation": generation,
             "return_of_theta": float(means[0]),
