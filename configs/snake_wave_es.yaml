@@ -8,7 +8,8 @@
 #   .venv/bin/python evaluate.py --run runs/snake_wave_es/latest --suite gait-modulation \
 #       --episodes 20 [--baseline los-sweep]
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml.
-# STATUS: the gait track's shipped config (pretrained seed 0: pretrained/snake_wave_es). Five
+# STATUS: the gait track's shipped config until 2026-12-25, when snake_wave_es_integral.yaml
+# replaced it (pretrained seed 0: pretrained/snake_wave_es). Five
 # seeds (docs/tasks.md#the-shipped-config-ppo-then-the-search-in-one-run-five-seeds), 60
 # held-out episodes each, mean over seeds [95 % t interval]:
 #   v* [m/s]  speed error                path [m]                 steady J/m

@@ -1,4 +1,4 @@
-# Gait-modulation track, the shipped wave search with the speed error's integral observed
+# Gait-modulation track, shipped: the wave search with the speed error's integral observed
 # (issue 11; docs/tasks.md#with-the-speed-errors-integral-observed-five-seeds):
 # configs/snake_wave_es.yaml with one more observation field, speed_error_integral (the
 # relative speed error (v_f - v*) / v* integrated near the path, bounded at 2 s; docs/envs.md),
@@ -9,14 +9,16 @@
 #   .venv/bin/python evaluate.py --run runs/snake_wave_es_integral/latest --suite gait-modulation \
 #       --episodes 20 [--baseline los-sweep]
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml.
-# STATUS: five seeds, not yet shipped (no pretrained run). Training: 539 s alone on 2 cores
-# (PPO 265 s, the search 274 s). 60 held-out episodes each, mean over seeds [95 % t interval]
+# STATUS: the gait track's shipped config (pretrained seed 0: pretrained/snake_wave_es_integral).
+# Training: 539 s alone on 2 cores (PPO 265 s, the search 274 s). 60 held-out episodes each, mean over seeds [95 % t interval]
 # (docs/tasks.md#with-the-speed-errors-integral-observed-five-seeds):
 #   v* [m/s]  speed error               path [m]                  steady J/m
 #   0.045     +0.1 % [-0.2, +0.4] met   0.0097 [0.0020, 0.0175] met  18.9 [17.3, 20.4] n.r. (19.53)
 #   0.100     -0.0 % [-0.1, +0.0] met   0.0083 met                 33.2 [32.0, 34.5] met (36.27)
 #   0.155     -0.4 % [-1.0, +0.2] met   0.010 met                  56.0 [53.7, 58.3] missed (51.38)
-# 7 of 9 targets (snake_wave_es: 5); all 300 episodes converge.
+# 7 of 9 targets (snake_wave_es: 5); all 300 episodes converge. Twice the energy price in the
+# search (--env energy_weight=1.2) meets 0.045 m/s's energy and loses 0.155 m/s's speed, also
+# 7 of 9 (docs/tasks.md#a-higher-energy-price-in-the-search-with-the-integral-observed-five-seeds-each-not-kept).
 experiment:
   name: snake_wave_es_integral
   seed: 0

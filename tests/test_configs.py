@@ -128,26 +128,36 @@ def test_gait_config_has_the_gait_sweeps_authority_and_covers_its_speeds() -> No
 
 
 @pytest.mark.slow
-def test_pretrained_wave_es_policy_holds_speed_path_and_energy_at_the_middle_speed(tmp_path):
-    """The shipped gait policy searched by evolution strategies, on the first held-out start of
+@pytest.mark.parametrize(
+    ("run", "held_speeds"),
+    [
+        ("snake_wave_es", ["speed-0.100"]),
+        ("snake_wave_es_integral", ["speed-0.045", "speed-0.100", "speed-0.155"]),
+    ],
+)
+def test_pretrained_wave_es_policy_holds_speed_path_and_energy(tmp_path, run, held_speeds):
+    """A shipped gait policy searched by evolution strategies, on the first held-out start of
     each commanded speed of the ``gait-modulation`` suite: converges at every speed and holds
-    the path within the track's 0.03 m; at 0.100 m/s (where its five seeds meet every target)
-    it holds v* within 5 % and spends at most the target's 0.9x the gait sweep's front
-    (configs/targets/snake_gait.yaml), on the policy's first held-out start."""
+    the path within the track's 0.03 m; holds v* within 5 % at the speeds where its five seeds
+    meet that target (``snake_wave_es``: 0.100 m/s; with the speed error's integral observed:
+    all three), and at 0.100 m/s spends at most the target's 0.9x the gait sweep's front
+    (configs/targets/snake_gait.yaml)."""
     import evaluate
     from evaluation.seeds import load_targets
 
     root = CONFIGS[0].parent.parent
     out = tmp_path / "report"
-    argv = ["--run", str(root / "pretrained/snake_wave_es"), "--suite", "gait-modulation"]
+    argv = ["--run", str(root / "pretrained" / run), "--suite", "gait-modulation"]
     assert evaluate.main([*argv, "--no-baseline", "--out", str(out)]) == 0
     results = read_evaluation(out)["results"]["policy"]
     for scenario, result in results.items():
         (episode,) = result["episodes"]
         assert episode["converged"] is True, scenario
         assert episode["steady_state_mean_abs_cross_track_m"] < 0.03, scenario
+        if scenario in held_speeds:
+            assert abs(episode["speed_error_frac"]) < 0.05, scenario
+    assert set(held_speeds) <= set(results)
     (middle,) = results["speed-0.100"]["episodes"]
-    assert abs(middle["speed_error_frac"]) < 0.05
     _, targets = load_targets(root / "configs/targets/snake_gait.yaml")
     (energy,) = [
         t for t in targets if t.scenario == "speed-0.100" and t.metric.endswith("energy_per_m_j")
