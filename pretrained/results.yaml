@@ -32,6 +32,10 @@ runs:
     suite: gait-modulation
     baselines: [los-sweep]
     targets: ../configs/targets/snake_gait.yaml
+  snake_wave_es_integral:           # gait modulation: the same, with the speed error's integral observed
+    suite: gait-modulation
+    baselines: [los-sweep]
+    targets: ../configs/targets/snake_gait.yaml
   batoid_sensing_ppo:               # batoid under sensing: the policy and LQR see the EKF estimate
     suite: courses-sensing          # line, square, zigzag with sensors and actuator errors on
     baselines: [lqr]
