@@ -69,6 +69,13 @@ class NormalizeConfig(_Strict):
 class EnvConfig(_Strict):
     id: str = Field(description="a registered env id, e.g. SnakePathFollowing-v0")
     kwargs: dict[str, Any] = Field(default_factory=dict, description="env constructor arguments")
+    eval_kwargs: dict[str, Any] = Field(
+        default_factory=dict,
+        description="env arguments over kwargs with which the trained policy is evaluated "
+        "(evaluate.py --run, python -m evaluation.results), not trained (nor evaluated during "
+        "training): settings of the robot's own guidance that training need not see, e.g. the "
+        "batoid's estimate_margin_sigmas; the baselines it is compared with keep kwargs",
+    )
     n_envs: int = Field(8, ge=1, le=4096, description="parallel robots / sub-environments")
     vectorization: Literal["native", "dummy", "subproc"] = Field(
         "native", description="native: one batched simulator for all robots"
@@ -118,6 +125,11 @@ class EnvConfig(_Strict):
             loc, msg = _leading_field(str(exc), names)
             raise ValueError(f"kwargs{'.' + loc if loc else ''}: {msg}") from None
         self.residual_base()  # residual errors
+        if self.eval_kwargs:
+            try:
+                self.kwargs_with(self.eval_kwargs)
+            except ValueError as err:
+                raise ValueError(f"eval_kwargs.{str(err).removeprefix('kwargs.')}") from None
         return self
 
     def kwargs_with(self, overrides: dict[str, Any]) -> dict[str, Any]:
@@ -411,7 +423,7 @@ def _format_error(exc: pydantic.ValidationError, source: str, overridden: list[s
     loc = ".".join(str(p) for p in err["loc"])
     msg = err["msg"].removeprefix("Value error, ")
     named = re.match(r"^([A-Za-z_][\w.]*): (.*)$", msg)
-    if named and named.group(1).split(".")[0] == "kwargs":  # env argument: into env.kwargs
+    if named and named.group(1).split(".")[0] in ("kwargs", "eval_kwargs"):  # into env.<...>
         loc, msg = f"{loc}.{named.group(1)}", named.group(2)
     elif named and not loc:  # a cross-section check of Config names its key first
         loc, msg = named.groups()

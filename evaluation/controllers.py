@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -29,6 +30,9 @@ class Controller:
     make_policy: Callable[[gym.Env], Policy]
     description: str
     tunes: str | None = None  # tuned gains: the paper controller they are gains of
+    # Env arguments this controller alone runs with, over the suite's (a learned policy's
+    # env.eval_kwargs: its own guidance settings; README.md, "Config reference").
+    env_overrides: dict[str, Any] = field(default_factory=dict)
 
 
 def require_env(env_id: str) -> None:

@@ -188,7 +188,8 @@ def traces(run: Path, suite: str | None, max_seconds: float | None = None) -> di
     _, scenarios = get_suite(env_id, suite or commanded_speed_suite(env_id))
     out = {}
     for scenario in scenarios:
-        env = gym.make(env_id, **scenario_env_kwargs(learned.env_kwargs, scenario, max_seconds))
+        kwargs = scenario_env_kwargs(learned.env_kwargs, scenario, max_seconds)
+        env = gym.make(env_id, **{**kwargs, **learned.controller.env_overrides})
         episode = rollout(env, learned.controller.make_policy(env), scenario.episode_seeds(0, 1)[0])
         env.close()
         missing = [k for k in TRACE_SERIES if k not in episode.series]

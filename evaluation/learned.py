@@ -32,7 +32,8 @@ RUN_CONFIG_DEPTH = 3  # a model may sit in <run>/final/ or <run>/checkpoints/<st
 
 @dataclass(frozen=True)
 class LearnedPolicy:
-    """A loaded policy with the env arguments it was trained on and a label for reports."""
+    """A loaded policy with the env arguments it was trained on and a label for reports (the
+    arguments it alone is evaluated with over those are its controller's ``env_overrides``)."""
 
     controller: Controller
     env_kwargs: dict[str, Any]
@@ -75,12 +76,21 @@ def _learned(
     algo: str | None,
     label: str,
     residual: Residual | None = None,
+    eval_kwargs: dict[str, Any] | None = None,
 ) -> LearnedPolicy:
+    """``eval_kwargs``: the env arguments the policy alone runs with over ``env_kwargs``
+    (its run's ``env.eval_kwargs``)."""
     require_env(env_id)
     algo, model = _load_sb3(model_path, algo)
-    env = gym.make(env_id, **env_kwargs)
+    eval_kwargs = dict(eval_kwargs or {})
+    env = gym.make(env_id, **{**env_kwargs, **eval_kwargs})
     for space in ("observation_space", "action_space"):
         ours, theirs = getattr(env, space).shape, getattr(model, space).shape
+        if ours != theirs and eval_kwargs:
+            raise EvaluationError(
+                f"{model_path}: env.eval_kwargs {eval_kwargs} change {env_id}'s {space} "
+                f"({theirs} in training, {ours} with them)"
+            )
         if ours != theirs:
             raise EvaluationError(
                 f"{model_path}: the model's {space} {theirs} does not fit {env_id} {ours} "
@@ -99,7 +109,15 @@ def _learned(
         make_policy,
         f"{algo.upper()} model {model_path}"
         + (" with observation normalization" if normalizer else "")
-        + (f", correcting {residual.controller} (x{residual.scale:g})" if residual else ""),
+        + (f", correcting {residual.controller} (x{residual.scale:g})" if residual else "")
+        + (
+            ", evaluated with "
+            + ", ".join(f"{k}={v}" for k, v in eval_kwargs.items())
+            + " (env.eval_kwargs)"
+            if eval_kwargs
+            else ""
+        ),
+        env_overrides=eval_kwargs,
     )
     return LearnedPolicy(controller, dict(env_kwargs), label)
 
@@ -113,6 +131,7 @@ def _learned_from_run(model_path: Path, config: Config) -> LearnedPolicy:
         config.algo.name,
         config.experiment.name,
         config.env.residual_base(),
+        config.env.eval_kwargs,
     )
 
 

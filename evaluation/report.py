@@ -108,7 +108,10 @@ def metrics_document(
         "env_kwargs": env_kwargs,
         "subject": names[0],
         "baseline": baseline,
-        "controllers": {c.name: {"description": c.description} for c in controllers},
+        "controllers": {
+            c.name: {"description": c.description, "env_overrides": c.env_overrides}
+            for c in controllers
+        },
         "settings": {
             "steady_window_s": STEADY_WINDOW_S,
             "forward_velocity_window": "second half of the episode",

@@ -90,7 +90,11 @@ def run_suite(
         record = frame_every is not None and index == 0
         for controller in controllers:
             try:
-                env = gym.make(env_id, render_mode="rgb_array" if record else None, **kwargs)
+                env = gym.make(
+                    env_id,
+                    render_mode="rgb_array" if record else None,
+                    **{**kwargs, **controller.env_overrides},
+                )
             except (TypeError, ValueError) as exc:  # env arguments the env does not accept
                 raise EvaluationError(f"scenario {scenario.name}: {exc}") from None
             try:

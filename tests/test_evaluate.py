@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import json
 import shutil
 import signal
@@ -24,8 +26,13 @@ from agents.stopping import StopSignal, raising_stop_signals
 from baselines.lqr import LQRPolicy
 from envs.batoid.courses import NAMED_COURSES
 from envs.snake.scenarios import PAPER_SCENARIOS
-from evaluation.controllers import NoisyPolicy
+from evaluation import EvaluationError
+from evaluation.controllers import NoisyPolicy, paper_controller
+from evaluation.learned import load_run
 from evaluation.plots import scenario_figure
+from evaluation.report import metrics_document
+from evaluation.runner import run_suite
+from evaluation.suites import get_suite
 from robots import robot_for_env
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -358,3 +365,47 @@ def test_action_noise_evaluates_the_dithered_controller_beside_the_clean_one(tmp
         (noisy,) = results["lqr+noise0.5"][scenario]["episodes"]
         assert noisy["energy_j"] != clean["energy_j"], scenario
     assert run(tmp_path / "b") == results  # the same noise on every run
+
+
+def test_a_controllers_env_overrides_are_its_own(tmp_path):
+    """``run_suite`` runs each controller on the suite's env arguments with its own
+    ``env_overrides`` over them (a run's ``env.eval_kwargs``): the same LQR on the line course,
+    once with a 20 s episode limit, stops at 20 s unfinished; the other finishes. The metrics
+    document records which controller ran with what."""
+    lqr = paper_controller("lqr", BATOID)
+    capped = dataclasses.replace(lqr, name="lqr-20s", env_overrides={"max_episode_seconds": 20.0})
+    _, scenarios = get_suite(BATOID, "courses")
+    line = tuple(s for s in scenarios if s.name == "line")
+    (result,) = run_suite(BATOID, {}, [lqr, capped], line, 1, 0, log=io.StringIO())
+    full, short = (result.runs[name].episodes[0] for name in ("lqr", "lqr-20s"))
+    assert full["completed"] and full["duration_s"] > 20.0
+    assert not short["completed"] and short["duration_s"] == pytest.approx(20.0)
+    document = metrics_document(
+        env_id=BATOID,
+        suite="courses",
+        controllers=[lqr, capped],
+        baseline="lqr",
+        env_kwargs={},
+        episodes=1,
+        seed=0,
+        max_seconds=None,
+        results=[result],
+        plots={},
+        videos={},
+        command=[],
+        created="",
+    )
+    assert document["controllers"]["lqr"]["env_overrides"] == {}
+    assert document["controllers"]["lqr-20s"]["env_overrides"] == {"max_episode_seconds": 20.0}
+
+
+def test_eval_kwargs_that_change_the_policys_spaces_are_refused(tmp_path):
+    """A run whose ``env.eval_kwargs`` would change its env's observation (the batoid's
+    ``fin_error_estimate`` adds four entries) does not load: one line names them."""
+    run = tmp_path / "run"
+    shutil.copytree(ROOT / "pretrained/batoid_sensing_residual_ppo", run)
+    config = load_config(run / "config.yaml")
+    config.env.eval_kwargs = {"fin_error_estimate": True}
+    dump_config(config, run / "config.yaml")
+    with pytest.raises(EvaluationError, match="env.eval_kwargs .*fin_error_estimate.* change"):
+        load_run(run)

@@ -180,6 +180,8 @@ BAD_INPUTS = [
     ("ES sigma zero", ["--set", "evolution.sigma=0"], "evolution.sigma"),
     ("ES env unknown", ["--set", "evolution.env={no_such: 1}"], "evolution.env.no_such"),
     ("ES env bad", ["--set", "evolution.env={dt: -1}"], "evolution.env.dt"),
+    ("eval env unknown", ["--set", "env.eval_kwargs={no_such: 1}"], "env.eval_kwargs.no_such"),
+    ("eval env bad", ["--set", "env.eval_kwargs={dt: -1}"], "env.eval_kwargs.dt"),
     (
         "ES on SAC",
         ["--set", "algo.name=sac", "--set", "evolution.generations=1"],
