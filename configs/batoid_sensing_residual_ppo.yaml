@@ -9,18 +9,19 @@
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
 # evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#more-robots-per-update-64-shipped, "Ten seeds of the 2M-step config"):
-#   courses-sensing:    completed 591 of 600 (LQR 0.85)             target 1: missed
-#                       overshoot 0.39 [0.36, 0.42] x (0.35 vs 0.91 m)  <= 0.5: met
-#                       energy 0.50 [0.49, 0.52] x                      <= 0.9: met
-#                       time to finish 0.70 [0.68, 0.73] x (135 vs 192 s) <= 1: met
-#   randomized-sensing: completed 198 of 200 (LQR 0.95): missed; overshoot 0.46 [0.42, 0.49] x:
-#                       met; energy 0.51 [0.49, 0.52] x: met; time 0.65 [0.63, 0.66] x: met
+# (docs/sensing.md#the-margin-at-evaluation-only-ten-seeds-shipped), the policy evaluated with
+# eval_kwargs' margin, the LQR with the thesis's rule:
+#   courses-sensing:    completed 600 of 600 (LQR 0.85)             target 1: met
+#                       overshoot 0.42 [0.39, 0.46] x               <= 0.5: met
+#                       energy 0.51 x                               <= 0.9: met
+#                       time to finish 0.73 x                       <= 1: met
+#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.50 [0.45, 0.56] x:
+#                       not resolved; energy 0.51 x: met; time 0.66 x: met
 #   line, +-45 deg:     steady mean |e| 0.18 [0.16, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
-# Seeds 0-4 finished all 400 runs; seeds 6, 8 and 9 leave the corridor on 11 (the leg switch on
-# the estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate).
-# With 1M steps (the config until 2026-12-24, ten seeds) 794 of 800 runs finished, overshoot
-# 0.43 [0.38, 0.49] x (named) and 0.48 [0.43, 0.53] x (random), line 0.19 m.
+# Without the margin the same weights finish 789 of 800 (seeds 6, 8 and 9 leave the corridor on 11:
+# the leg switch on the estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate)
+# and overshoot 0.39 [0.36, 0.42] x (named), 0.46 [0.42, 0.49] x (random).
+# k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes (--seed 500).
 # Training: 332-335 s per seed on 2 cores with two runs sharing them (551-560 s with three).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
@@ -41,6 +42,9 @@ env:
     energy_weight: 0.45
     cross_track_weight: 2.0
     corridor_penalty: 50.0
+  eval_kwargs:                      # the trained policy's guidance at evaluation (not in training):
+    estimate_margin_sigmas: 2.0     # its legs switch on the estimate 2 sigma of the EKF past the
+                                    # waypoint's normal line and inside its circle (docs/sensing.md)
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range
   n_envs: 64                        # robots per update (16: 1.8x the training time)

@@ -190,9 +190,11 @@ def test_pretrained_sensing_policy_finishes_the_line_from_both_headings() -> Non
 
 def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() -> None:
     """The shipped correction of the LQR under sensing (``batoid_sensing_residual_ppo``) loads
-    like ``evaluate.py --run`` does and finishes the square on the held-out seed 100001 (the
-    first episode of ``courses-sensing``'s square), on which the LQR on the estimate alone
-    times out; measured 232.0 s and 3.01 J/m against the LQR's 5.98 J/m without finishing."""
+    like ``evaluate.py --run`` does, with its evaluation-only leg-switch margin (2 sigma of the
+    EKF, ``env.eval_kwargs``) and the LQR without it, and finishes the square on the held-out
+    seed 100001 (the first episode of ``courses-sensing``'s square), on which the LQR on the
+    estimate alone times out (380 s); measured 250.75 s and 3.00 J/m against the LQR's 5.98 J/m
+    without finishing (without the margin: 232.0 s, 3.01 J/m)."""
     import gymnasium as gym
 
     from agents.rollout import rollout
@@ -203,13 +205,17 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     root = CONFIGS[0].parent.parent
     learned = load_run(root / "pretrained/batoid_sensing_residual_ppo")
     assert "correcting lqr" in learned.controller.description
+    assert learned.controller.env_overrides == {"estimate_margin_sigmas": 2.0}
+    assert "estimate_margin_sigmas" not in learned.env_kwargs
     square = {s.name: s for s in robot_for_env("BatoidWaypoint-v0").suites["courses-sensing"]}
     scenario = square["square-sensing"]
-    env = gym.make("BatoidWaypoint-v0", **{**learned.env_kwargs, **scenario.overrides})
+    kwargs = {**learned.env_kwargs, **scenario.overrides}
+    env = gym.make("BatoidWaypoint-v0", **{**kwargs, **learned.controller.env_overrides})
     corrected = rollout(env, learned.controller.make_policy(env), seed=scenario.seed).env_metrics
+    env = gym.make("BatoidWaypoint-v0", **kwargs)
     lqr = rollout(env, LQRPolicy(env), seed=scenario.seed).env_metrics
     assert not lqr["completed"]
-    assert corrected["completed"] and corrected["time_to_finish_s"] < 250.0
+    assert corrected["completed"] and corrected["time_to_finish_s"] < lqr["duration_s"]
     assert corrected["energy_per_m_j"] < 0.7 * lqr["energy_per_m_j"]
 
 

@@ -17,6 +17,8 @@ env:
     energy_weight: 0.45
     cross_track_weight: 2.0
     corridor_penalty: 50.0
+  eval_kwargs:
+    estimate_margin_sigmas: 2.0
   n_envs: 64
   vectorization: native
   normalize:
@@ -67,3 +69,4 @@ train:
   torch_threads: 1
   log_interval: 1
   simulator_threads: null
+evolution: null
