@@ -454,6 +454,23 @@ def test_relative_speed_error_divides_the_speed_term_by_the_command():
     assert any(r["reward_terms"]["speed"] < 0 for r in relative)
 
 
+def test_energy_reference_speed_prices_energy_per_metre_of_commanded_travel():
+    """With ``energy_reference_speed`` v_e the same episode's energy term is the per-joule one
+    times v_e / v*: at v* = v_e it is unchanged, below v_e dearer; nothing else changes."""
+    kwargs = {**COMMAND, "modulate_frequency": True, "energy_weight": 0.6}
+    _, _, per_joule = _episode(kwargs, seed=5, steps=40)
+    _, _, per_metre = _episode({**kwargs, "energy_reference_speed": 0.1}, seed=5, steps=40)
+    for a, m in zip(per_joule, per_metre, strict=True):
+        expected = a["reward_terms"]["energy"] * 0.1 / a["commanded_speed"]
+        assert m["reward_terms"]["energy"] == pytest.approx(expected, rel=1e-12)
+        assert m["reward_terms"]["speed"] == a["reward_terms"]["speed"]
+    assert any(m["reward_terms"]["energy"] < 0 for m in per_metre)
+    with pytest.raises(ValueError, match="energy_reference_speed needs a commanded speed"):
+        SnakePathFollowingEnv(energy_reference_speed=0.1)
+    with pytest.raises(ValueError, match="energy_reference_speed"):
+        SnakePathFollowingEnv(**COMMAND, energy_reference_speed=0.0)
+
+
 SPEED_INTEGRAL_FIELDS = ["cross_track_error", "commanded_speed", "filtered_path_speed"]
 
 

@@ -65,7 +65,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``progress`` | along-track distance gained this step [m] | ``progress_weight`` (10) |
     | ``cross_track`` | -abs(p_y) * control_period [m s] | ``cross_track_weight`` (1) |
     | ``heading`` | -(1 - cos heading error) * control_period [s] | ``heading_weight`` (0.1) |
-    | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J] | ``energy_weight`` (0.02) |
+    | ``energy`` | -actuator energy sum abs(u_i phi_dot_i) dt this step [J]; with ``energy_reference_speed`` v_e and a command, times v_e / v* (energy per metre of commanded travel, priced as at v_e) | ``energy_weight`` (0.02) |
     | ``action_rate`` | -sum((a_t - a_{t-1})^2) * control_period, a the normalized action [s] | ``action_rate_weight`` (0) |
     | ``out_of_band`` | -control_period if abs(p_y) > ``convergence_band``, else 0 [s]: prices the convergence time itself | ``out_of_band_weight`` (0) |
     | ``on_path`` | +exp(-(p_y / ``on_path_width``)^2) * control_period [s] (width 0.05 m): a bonus that is steep within centimetres of the path, where the linear ``cross_track`` term gives a policy little to resolve | ``on_path_weight`` (0) |
@@ -127,6 +127,7 @@ class SnakePathFollowingEnv(BatchedTaskEnv):
     | ``commanded_speed`` | None (off) | v* in (0, 1] m/s for every episode |
     | ``speed_weight`` | 20 | weight of the ``speed`` term |
     | ``relative_speed_error`` | False | the ``speed`` term prices abs(v_f - v*) / v* instead |
+    | ``energy_reference_speed`` | None | v_e [m/s]: the ``energy`` term's weight is ``energy_weight`` v_e / v*, so every v* pays the same per metre of commanded travel (a weight per joule charges the fast gaits' power, which grows faster than their speed); None: per joule |
 
     ## Fluid randomization (domain randomization, analytic physics)
     At every reset each robot draws its fluid coefficients from its episode generator (after

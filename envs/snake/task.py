@@ -150,6 +150,9 @@ class SnakeTaskConfig:
     on_path_width: float = 0.05  # [m]
     speed_weight: float = 20.0  # per (m/s) of abs(v_along - v*) per second; with a command only
     relative_speed_error: bool = False  # the speed term prices abs(v_along - v*) / v* instead
+    # [m/s], with a command: the energy term's weight is energy_weight * this / v*, so energy
+    # is priced per metre of commanded travel, as at this speed (None: per joule at every v*).
+    energy_reference_speed: float | None = None
     divergence_penalty: float = 10.0
     corridor_penalty: float = 0.0  # on the step that leaves the corridor (0: off)
 
@@ -221,6 +224,19 @@ class SnakeTaskConfig:
         check_number(
             "commanded_speed", self.commanded_speed, 0.0, MAX_SPEED, strict_low=True, optional=True
         )
+        check_number(
+            "energy_reference_speed",
+            self.energy_reference_speed,
+            0.0,
+            MAX_SPEED,
+            strict_low=True,
+            optional=True,
+        )
+        if self.energy_reference_speed is not None and not self.speed_commanded:
+            raise ValueError(
+                "energy_reference_speed needs a commanded speed "
+                "(commanded_speed_range or commanded_speed)"
+            )
         positive = (
             "corridor_half_width",
             "max_speed",
@@ -887,6 +903,8 @@ class SnakePathTask(PathTask):
             if cfg.corridor_penalty
             else zeros,
         }
+        if cfg.energy_reference_speed is not None:
+            terms["energy"] = terms["energy"] * (cfg.energy_reference_speed / self.commanded_speed)
         if self.speed_commanded:
             error = np.abs(self.filtered_speed - self.commanded_speed)
             if cfg.relative_speed_error:
