@@ -234,8 +234,11 @@ def _fmt_stat(stat: dict[str, Any]) -> str:
 def run_section(
     entry: RunEntry, outcome: dict[str, Any], columns: tuple[Column, ...], figure_link: str
 ) -> str:
-    """The Markdown of one run: its controllers' statistics, its targets' verdicts, its figure
-    (``figure_link``: the figure's path relative to the page)."""
+    """The Markdown of one run: its controllers' statistics (the columns its env reports),
+    its targets' verdicts, its figure (``figure_link``: the figure's path relative to the
+    page)."""
+    controllers = outcome["controllers"].values()
+    columns = tuple(c for c in columns if any(s[c.label]["value"] is not None for s in controllers))
     header = ["controller", "converged", *(c.label for c in columns)]
     lines = [
         f"### `{entry.name}`: suite `{outcome['suite']}`, {outcome['episodes']} episodes",
@@ -257,13 +260,22 @@ def run_section(
 
 
 def figure(path: Path, title: str, results: list[ScenarioResult], columns: tuple[Column, ...]):
-    """Every episode's value per controller and column, with the statistic and its interval."""
+    """Every episode's value per controller and column (those the env reports), with the
+    statistic and its interval."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = list(results[0].runs)
+    columns = tuple(
+        c
+        for c in columns
+        if any(
+            summary(episode_values(results, n, c.metric), c.statistic)["value"] is not None
+            for n in names
+        )
+    )
     fig, axes = plt.subplots(1, len(columns), figsize=(4 * len(columns), 3.6), squeeze=False)
     rng = np.random.default_rng(0)
     for ax, column in zip(axes[0], columns, strict=True):

@@ -27,6 +27,7 @@ TABLE = f"""
 columns:
   - {{metric: convergence_time_s, statistic: median}}
   - {{metric: energy_per_m_j, statistic: mean}}
+  - {{metric: time_to_finish_s, statistic: mean}}   # the batoid's: no snake episode reports it
 runs:
   steer:
     run: {ROOT / "pretrained" / "snake_steer_ppo"}
@@ -58,7 +59,10 @@ def test_results_on_a_tiny_budget(tmp_path, capsys):
     assert "| mean steady_state_mean_abs_cross_track_m <= 5 |" in text
     assert "**met** |" in text  # 5 m: every controller holds that
     assert "| mean energy_per_m_j / los-short's <= 1.05 |" in text
-    assert imread(tmp_path / "docs" / "results_steer.png")[..., :3].std() > 0.05
+    assert "time_to_finish_s" not in text  # a column no controller of the run reports
+    image = imread(tmp_path / "docs" / "results_steer.png")
+    assert image[..., :3].std() > 0.05
+    assert image.shape[1] == 2 * 4 * 110  # two panels (4 inches each at 110 dpi), not three
     assert "](results_steer.png)" in text
     new = readme.read_text()
     assert new.startswith("# title\n\n## Results\n\n" + BEGIN) and new.endswith(
