@@ -10,15 +10,19 @@
 #       --episodes 20 [--baseline los-sweep]
 # and aggregate seeds with python -m evaluation.seeds --targets configs/targets/snake_gait.yaml.
 # STATUS: the gait track's shipped config (pretrained seed 0: pretrained/snake_wave_es_integral).
-# Training: 539 s alone on 2 cores (PPO 265 s, the search 274 s). 60 held-out episodes each, mean over seeds [95 % t interval]
-# (docs/tasks.md#with-the-speed-errors-integral-observed-five-seeds):
+# Since 2026-12-25 its search prices energy per metre of commanded travel (energy_reference_speed
+# 0.1 in evolution.env; PPO unchanged). Training: 505 s alone on 2 cores (PPO 244 s, the search 261 s). 60 held-out episodes each, mean over
+# seeds [95 % t interval]
+# (docs/tasks.md#energy-priced-per-metre-of-commanded-travel-in-the-search-five-seeds-shipped):
 #   v* [m/s]  speed error               path [m]                  steady J/m
-#   0.045     +0.1 % [-0.2, +0.4] met   0.0097 [0.0020, 0.0175] met  18.9 [17.3, 20.4] n.r. (19.53)
-#   0.100     -0.0 % [-0.1, +0.0] met   0.0083 met                 33.2 [32.0, 34.5] met (36.27)
-#   0.155     -0.4 % [-1.0, +0.2] met   0.010 met                  56.0 [53.7, 58.3] missed (51.38)
-# 7 of 9 targets (snake_wave_es: 5); all 300 episodes converge. Twice the energy price in the
-# search (--env energy_weight=1.2) meets 0.045 m/s's energy and loses 0.155 m/s's speed, also
-# 7 of 9 (docs/tasks.md#a-higher-energy-price-in-the-search-with-the-integral-observed-five-seeds-each-not-kept).
+#   0.045     -0.0 % [-0.2, +0.1] met   0.010 [0.001, 0.020] met   18.0 [16.7, 19.3] met (19.53)
+#   0.100     -0.0 % [-0.1, +0.0] met   0.008 met                  33.1 [32.0, 34.2] met (36.27)
+#   0.155     -0.2 % [-0.4, +0.0] met   0.010 met                  56.8 [53.8, 59.8] missed (51.38)
+# 8 of 9 targets; all 300 episodes converge. Priced per joule in the search (the config until
+# then): 7 of 9, 0.045 m/s energy 18.9 [17.3, 20.4] not resolved
+# (docs/tasks.md#with-the-speed-errors-integral-observed-five-seeds); twice that price per joule
+# meets 0.045 m/s's energy and loses 0.155 m/s's speed
+# (docs/tasks.md#a-higher-energy-price-in-the-search-with-the-integral-observed-five-seeds-each-not-kept).
 experiment:
   name: snake_wave_es_integral
   seed: 0
@@ -79,3 +83,4 @@ evolution:                             # after PPO: ES on the actor's last layer
   env:                                 # the search's episodes start at the path
     start_offset_range: [0.0, 0.1]
     start_heading_max_deg: 10.0
+    energy_reference_speed: 0.1        # energy priced per metre of commanded travel, as at 0.1 m/s

@@ -39,6 +39,7 @@ env:
     - commanded_speed
     - filtered_path_speed
     - speed_error_integral
+  eval_kwargs: {}
   n_envs: 64
   vectorization: native
   normalize:
@@ -103,3 +104,4 @@ evolution:
     - 0.0
     - 0.1
     start_heading_max_deg: 10.0
+    energy_reference_speed: 0.1
