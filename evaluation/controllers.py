@@ -32,7 +32,7 @@ class Controller:
     tunes: str | None = None  # tuned gains: the paper controller they are gains of
     # Env arguments this controller alone runs with, over the suite's (a learned policy's
     # env.eval_kwargs: its own guidance settings; README.md, "Config reference").
-    env_overrides: dict[str, Any] = field(default_factory=dict)
+    env_overrides: dict[str, Any] = field(default_factory=dict, hash=False)
 
 
 def require_env(env_id: str) -> None:
