@@ -1,7 +1,8 @@
 """The README's results table: each listed pretrained run against its baselines, with verdicts.
 
-    python -m evaluation.results [--table FILE] [--runs NAME,...] [--episodes N] [--seed S]
-        [--max-seconds T] [--markdown FILE] [--readme FILE] [--figures DIR] [--reports DIR]
+    python -m evaluation.results [--table FILE] [--runs NAME,... | --stored] [--episodes N]
+        [--seed S] [--max-seconds T] [--markdown FILE] [--readme FILE] [--figures DIR]
+        [--reports DIR]
 
 The table file (default ``pretrained/results.yaml``, schema in ``evaluation/README.md``) lists
 the statistics shown per controller (``columns``) and, per run folder (paths relative to the
@@ -22,13 +23,15 @@ every episode, ``report.md``, plots) goes to ``--reports``/<run>/. Then:
   interval of the ratio of the statistics (the same episodes). Several seeds of a config:
   ``python -m evaluation.seeds``;
 - one figure per run (every episode's value per controller, the statistic and its interval),
+- before the runs' tables, an overview: per run its suite, episodes and the count of its
+  targets per verdict,
 
 written to ``--markdown`` (default ``docs/results.md``) and between the marker comments
 ``<!-- results:begin -->`` and ``<!-- results:end -->`` of ``--readme`` (default
 ``README.md``). Every run's statistics and verdicts are also kept beside the page
 (``docs/results.json``), so that ``--runs`` re-evaluates only the runs it names and rebuilds
-the others' sections from there. Progress goes to stderr. Bad input: one line on stderr and
-exit code 2.
+the others' sections from there (``--stored``: every section, evaluating nothing). Progress
+goes to stderr. Bad input: one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -259,6 +262,27 @@ def run_section(
     return "\n".join(lines)
 
 
+VERDICTS = ("met", "not resolved", "missed")
+
+
+def overview(sections: list[tuple[RunEntry, dict[str, Any]]]) -> str:
+    """The Markdown table that opens the results: per run its suite, episodes and how many of
+    its targets each verdict got (the runs' sections below give the values)."""
+    lines = [
+        "| run | suite | episodes | targets met | not resolved | missed |",
+        "|---|---|---|---|---|---|",
+    ]
+    for entry, outcome in sections:
+        verdicts = [judged["verdict"] for judged in outcome["targets"]]
+        counts = [str(verdicts.count(v)) if verdicts else "—" for v in VERDICTS]
+        lines.append(
+            f"| `{entry.name}` | `{outcome['suite']}` | {outcome['episodes']} | "
+            + " | ".join(counts)
+            + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def figure(path: Path, title: str, results: list[ScenarioResult], columns: tuple[Column, ...]):
     """Every episode's value per controller and column (those the env reports), with the
     statistic and its interval."""
@@ -448,6 +472,12 @@ def _parser() -> argparse.ArgumentParser:
         help="comma-separated names of the table's runs to evaluate (default: all); the "
         "others' sections are rebuilt from the stored results beside --markdown (.json)",
     )
+    p.add_argument(
+        "--stored",
+        action="store_true",
+        help="evaluate no run: rebuild every section from the stored results (after a change "
+        "of layout)",
+    )
     add_episode_arguments(p, episodes=20)
     p.add_argument(
         "--markdown",
@@ -490,7 +520,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         columns, table = load_table(args.table)
         runs = table
-        if args.runs:
+        if args.stored and args.runs:
+            raise EvaluationError("--stored evaluates no run: leave out --runs")
+        if args.stored:
+            runs = ()
+        elif args.runs:
             wanted = args.runs.split(",")
             unknown = sorted(set(wanted) - {r.name for r in runs})
             if unknown:
@@ -529,7 +563,7 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     def body(base: Path) -> str:
-        parts = [intro, ""]
+        parts = [intro, "", overview(sections)]
         for entry, outcome in sections:
             link = _relative(outcome["figure"], base)
             parts.append(run_section(entry, outcome, columns, link))

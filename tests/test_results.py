@@ -54,6 +54,10 @@ def test_results_on_a_tiny_budget(tmp_path, capsys):
     assert "steer: skipped 3 eel-like scenarios" in err  # trained on lateral undulation
     text = page.read_text()
     assert "### `steer`: suite `paper`, 3 episodes" in text
+    overview_row = next(line for line in text.splitlines() if line.startswith("| `steer` |"))
+    met, unresolved, missed = (int(n) for n in overview_row.split("|")[4:7])
+    assert overview_row.startswith("| `steer` | `paper` | 3 |") and met + unresolved + missed == 2
+    assert met >= 1 and text.index(overview_row) < text.index("### `steer`")
     for name in ("policy", "los", "los-short"):
         assert f"| `{name}` |" in text
     assert "| mean steady_state_mean_abs_cross_track_m <= 5 |" in text
@@ -101,6 +105,14 @@ def test_runs_reevaluates_only_the_named_runs(tmp_path, capsys):
     a, b = text.split("### `b`")
     assert "| `policy` | 12% |" in b and "12%" not in a  # b from the store, a evaluated
     assert "](results_b.png)" in b and "](docs/results_b.png)" in readme.read_text()
+    stored = json.loads(page.with_suffix(".json").read_text())
+    stored["a"]["controllers"]["policy"]["converged"] = 0.456  # marks a's stored section too
+    page.with_suffix(".json").write_text(json.dumps(stored))
+    assert main([*argv, "--stored"]) == 0  # evaluates nothing: both sections from the store
+    a, b = readme.read_text().split("### `b`")
+    assert "| `policy` | 46% |" in a and "| `policy` | 12% |" in b
+    assert main([*argv, "--stored", "--runs", "a"]) == 2
+    assert "--stored evaluates no run" in capsys.readouterr().err
 
 
 def test_verdicts_respect_the_interval():
