@@ -4,25 +4,24 @@
 # with the agent's action a correction added to LQR's on the same observation:
 #   action = clip(LQR(observation) + 0.5 * agent(observation), -1, 1)   (agents/residual.py)
 # An untrained agent swims as LQR on the estimate does, so learning starts from the thesis's loop.
-# STATUS (seeds 0-9, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S; each
-# evaluated with evaluate.py --run RUN --suite courses-sensing --episodes 20 --no-baseline (and
+# STATUS (3M steps; seeds 0-9, train.py --config batoid_sensing_residual_ppo --set experiment.seed=S;
+# each evaluated with evaluate.py --run RUN --suite courses-sensing --episodes 20 --no-baseline (and
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
-# python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml --reference <LQR's
-# evaluate.py --controller lqr on the same suite>): mean over seeds [95 % t interval], x LQR's
-# (docs/sensing.md#the-margin-at-evaluation-only-ten-seeds-shipped), the policy evaluated with
-# eval_kwargs' margin, the LQR with the thesis's rule:
+# python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml (the line:
+# batoid_sensing_line.yaml) --reference <LQR's evaluate.py --controller lqr on the same suite>):
+# mean over seeds [95 % t interval], x LQR's (docs/sensing.md#three-million-steps-ten-seeds-shipped),
+# the policy evaluated with eval_kwargs' margin, the LQR with the thesis's rule:
 #   courses-sensing:    completed 600 of 600 (LQR 0.85)             target 1: met
-#                       overshoot 0.42 [0.39, 0.46] x               <= 0.5: met
-#                       energy 0.51 x                               <= 0.9: met
-#                       time to finish 0.73 x                       <= 1: met
-#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.50 [0.45, 0.56] x:
-#                       not resolved; energy 0.51 x: met; time 0.66 x: met
-#   line, +-45 deg:     steady mean |e| 0.18 [0.16, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
-# Without the margin the same weights finish 789 of 800 (seeds 6, 8 and 9 leave the corridor on 11:
-# the leg switch on the estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate)
-# and overshoot 0.39 [0.36, 0.42] x (named), 0.46 [0.42, 0.49] x (random).
-# k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes (--seed 500).
-# Training: 332-335 s per seed on 2 cores with two runs sharing them (551-560 s with three).
+#                       overshoot 0.35 [0.32, 0.38] x               <= 0.5: met
+#                       energy 0.47 x                               <= 0.9: met
+#                       time to finish 0.69 x                       <= 1: met
+#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.44 [0.40, 0.47] x: met;
+#                       energy 0.48 x: met; time 0.62 x: met
+#   line, +-45 deg:     steady mean |e| 0.17 [0.16, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
+# With 2M steps the same ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x (random, not
+# resolved). k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes
+# (--seed 500) with the 2M-step weights; it was kept, not re-chosen, for 3M steps.
+# Training: 526-556 s per seed on 2 cores with two runs sharing them (seeds 2-9).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -65,7 +64,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 2000000          # 332-335 s per run on 2 cores, two runs at once
+  total_timesteps: 3000000          # 526-556 s per run on 2 cores, two runs at once
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null

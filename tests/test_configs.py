@@ -193,8 +193,8 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     like ``evaluate.py --run`` does, with its evaluation-only leg-switch margin (2 sigma of the
     EKF, ``env.eval_kwargs``) and the LQR without it, and finishes the square on the held-out
     seed 100001 (the first episode of ``courses-sensing``'s square), on which the LQR on the
-    estimate alone times out (380 s); measured 250.75 s and 3.00 J/m against the LQR's 5.98 J/m
-    without finishing (without the margin: 232.0 s, 3.01 J/m)."""
+    estimate alone times out (380 s); measured 221.0 s and 2.74 J/m against the LQR's 5.98 J/m
+    without finishing (without the margin: 210.5 s, 2.34 J/m)."""
     import gymnasium as gym
 
     from agents.rollout import rollout

@@ -60,7 +60,7 @@ algo:
     ent_coef: auto
   mirror_symmetric: false
 train:
-  total_timesteps: 2000000
+  total_timesteps: 3000000
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null
