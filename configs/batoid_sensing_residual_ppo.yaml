@@ -21,7 +21,9 @@
 # With 2M steps the same ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x (random, not
 # resolved). k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes
 # (--seed 500) with the 2M-step weights; it was kept, not re-chosen, for 3M steps.
-# Training: 526-556 s per seed on 2 cores with two runs sharing them (seeds 2-9).
+# Training: 536 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo: its policy
+# weights are bit for bit the seed-0 run trained beside another), 526-556 s per seed with two
+# runs sharing the cores (seeds 2-9).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -64,7 +66,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 3000000          # 526-556 s per run on 2 cores, two runs at once
+  total_timesteps: 3000000          # 536 s alone on 2 cores (one thread each: 526-556 s two at once)
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null
