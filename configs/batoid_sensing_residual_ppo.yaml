@@ -18,8 +18,10 @@
 #   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.44 [0.40, 0.47] x: met;
 #                       energy 0.48 x: met; time 0.62 x: met
 #   line, +-45 deg:     steady mean |e| 0.17 [0.16, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
-# With 2M steps the same ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x (random, not
-# resolved). k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes
+# Without the margin the same weights finish 779 of 800 (the leg switch on the estimate,
+# docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate) and overshoot 0.32 x (named),
+# 0.40 x (random). With 2M steps the ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x
+# (random, not resolved). k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes
 # (--seed 500) with the 2M-step weights; it was kept, not re-chosen, for 3M steps.
 # Training: 536 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo: its policy
 # weights are bit for bit the seed-0 run trained beside another), 526-556 s per seed with two
