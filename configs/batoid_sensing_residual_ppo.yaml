@@ -46,7 +46,7 @@ env:
     cross_track_weight: 2.0
     corridor_penalty: 50.0
   eval_kwargs:                      # the trained policy's guidance at evaluation (not in training):
-    estimate_margin_sigmas: 2.0     # its legs switch on the estimate 2 sigma of the EKF past the
+    estimate_margin_sigmas: 1.5     # its legs switch on the estimate 1.5 sigma of the EKF past the
                                     # waypoint's normal line and inside its circle (docs/sensing.md)
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range

@@ -18,7 +18,7 @@ env:
     cross_track_weight: 2.0
     corridor_penalty: 50.0
   eval_kwargs:
-    estimate_margin_sigmas: 2.0
+    estimate_margin_sigmas: 1.5
   n_envs: 64
   vectorization: native
   normalize:
