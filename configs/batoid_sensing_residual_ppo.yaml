@@ -10,19 +10,20 @@
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml (the line:
 # batoid_sensing_line.yaml) --reference <LQR's evaluate.py --controller lqr on the same suite>):
 # mean over seeds [95 % t interval], x LQR's (docs/sensing.md#three-million-steps-ten-seeds-shipped),
-# the policy evaluated with eval_kwargs' margin, the LQR with the thesis's rule:
-#   courses-sensing:    completed 600 of 600 (LQR 0.85)             target 1: met
-#                       overshoot 0.35 [0.32, 0.38] x               <= 0.5: met
+# the policy evaluated with eval_kwargs' margin (k = 1.5), the LQR with the thesis's rule:
+#   courses-sensing:    completed 598 of 600 (LQR 0.85)             target 1: missed
+#                       overshoot 0.34 [0.31, 0.37] x               <= 0.5: met
 #                       energy 0.47 x                               <= 0.9: met
 #                       time to finish 0.69 x                       <= 1: met
-#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.44 [0.40, 0.47] x: met;
+#   randomized-sensing: completed 198 of 200 (LQR 0.95): missed; overshoot 0.42 [0.38, 0.47] x: met;
 #                       energy 0.48 x: met; time 0.62 x: met
 #   line, +-45 deg:     steady mean |e| 0.17 [0.16, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
-# Without the margin the same weights finish 779 of 800 (the leg switch on the estimate,
-# docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate) and overshoot 0.32 x (named),
-# 0.40 x (random). With 2M steps the ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x
-# (random, not resolved). k = 2 is the smallest of 0, 1, 1.5, 2 that finished every run of validation episodes
-# (--seed 500) with the 2M-step weights; it was kept, not re-chosen, for 3M steps.
+# k = 1.5 was chosen on validation episodes (--seed 500) for these weights: no k of 0, 1, 1.5, 2
+# finished every validation run, 1.5 and 2 lost the same one, and the smaller was kept. With
+# k = 2 (the 2M-step weights' choice, declared before the 3M-step results) all 800 held-out runs
+# finish, overshoot 0.35 x and 0.44 x. Without a margin 779 of 800 finish (the leg switch on the
+# estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate). With 2M steps the
+# ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x (random, not resolved).
 # Training: 536 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo: its policy
 # weights are bit for bit the seed-0 run trained beside another), 526-556 s per seed with two
 # runs sharing the cores (seeds 2-9).
