@@ -57,6 +57,7 @@ from evaluation.report import metrics_document, render_report, write_json
 from evaluation.runner import ScenarioResult, run_suite
 from evaluation.seeds import (
     STATISTICS,
+    VERDICTS,
     Target,
     load_targets,
     parse_targets,
@@ -260,9 +261,6 @@ def run_section(
             lines.append(f"| {target.text} | {_fmt_stat(judged)} | **{judged['verdict']}** |")
     lines += ["", f"![{entry.name}]({figure_link})", ""]
     return "\n".join(lines)
-
-
-VERDICTS = ("met", "not resolved", "missed")
 
 
 def overview(sections: list[tuple[RunEntry, dict[str, Any]]]) -> str:

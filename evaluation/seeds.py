@@ -105,6 +105,9 @@ def mean_interval_over_seeds(values: list[float]) -> tuple[float, list[float] | 
     return mean, None if half is None else [mean - half, mean + half]
 
 
+VERDICTS = ("met", "not resolved", "missed")  # what :func:`verdict` returns
+
+
 def verdict(
     interval: list[float] | None, value: float, target: Target, values: list[float] | None = None
 ) -> str:
