@@ -18,6 +18,9 @@
 #   randomized-sensing: completed 198 of 200 (LQR 0.95): missed; overshoot 0.42 [0.38, 0.47] x: met;
 #                       energy 0.48 x: met; time 0.62 x: met
 #   line, +-45 deg:     steady mean |e| 0.17 [0.16, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
+# Against the tuned LQR (baselines/tuned/sensing/lqr-tuned.json; ours, not the issue's), the same
+# ten seeds: overshoot 0.23x / 0.36x and energy 0.60x / 0.58x (named / random: met), time to
+# finish 1.07x / 1.06x (missed: the tuned design swims faster by taking the corners wide).
 # k = 1.5 was chosen on validation episodes (--seed 500) for these weights: no k of 0, 1, 1.5, 2
 # finished every validation run, 1.5 and 2 lost the same one, and the smaller was kept. With
 # k = 2 (the 2M-step weights' choice, declared before the 3M-step results) all 800 held-out runs
