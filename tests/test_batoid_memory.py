@@ -300,3 +300,26 @@ def test_the_margin_in_sigmas_is_the_base_plus_k_times_the_estimates_worst_axis_
     assert fixed.task.sensed.courses.switch_margin == 0.05
     with pytest.raises(ValueError, match="estimate_margin_sigmas"):
         BatoidWaypointEnv(estimate_margin_sigmas=-1.0)
+
+
+def test_a_margin_range_draws_k_per_episode_from_the_reset_seed():
+    """With ``estimate_margin_sigmas_range`` (lo, hi) each episode's k is drawn in [lo, hi]
+    from its reset seed (the same seed, the same k; seeds differ, k differs) without touching
+    the course, start or sensors; the margin after a step is base + that k times sigma."""
+    kwargs = {"course": "random", "sensors": True, "estimate_switch_margin": 0.05}
+    env = BatoidWaypointEnv(estimate_margin_sigmas_range=(1.0, 3.0), **kwargs)
+    fixed = BatoidWaypointEnv(**kwargs)
+    ks = []
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        np.testing.assert_array_equal(obs, fixed.reset(seed=seed)[0])
+        ks.append(env.task.sensed.margin_sigmas[0])
+    assert all(1.0 <= k <= 3.0 for k in ks) and len(set(ks)) == len(ks)
+    env.reset(seed=3)
+    assert env.task.sensed.margin_sigmas[0] == ks[3]
+    env.step(np.zeros(4, dtype=np.float32))
+    sigma = env.task.sensed.position_sigma[0]
+    assert env.task.sensed.courses.switch_margin[0] == pytest.approx(0.05 + ks[3] * sigma)
+    for bad in ((2.0, 1.0), (-1.0, 1.0), (0.0, 11.0), 2.0):
+        with pytest.raises(ValueError, match="estimate_margin_sigmas_range"):
+            BatoidWaypointEnv(estimate_margin_sigmas_range=bad)

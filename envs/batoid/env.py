@@ -79,6 +79,7 @@ class BatoidWaypointEnv(BatchedTaskEnv):
     | ``estimate_switch_margin`` | 0 (default) or a margin [m] | the estimate's legs switch only this far past a waypoint's normal line or this much inside its acceptance circle (``switch_margin`` of :class:`envs.common.path.CourseBatch`), so that the true robot has switched too; the truth's rule is unchanged |
     | ``estimate_margin_on_line`` | True (default), False | False: the margin shrinks the acceptance circle only, and the normal line switches as the truth's does |
     | ``estimate_margin_sigmas`` | 0 (default) or k | the margin becomes ``estimate_switch_margin`` + k sigma at every step, sigma the estimate's position standard deviation on its worst axis (``SensedState.position_sigma``): wider while the filter is unsure (after GPS dropouts), narrower after fixes |
+    | ``estimate_margin_sigmas_range`` | None (default) or [lo, hi] | k drawn per episode, uniform in [lo, hi], in place of ``estimate_margin_sigmas`` (seeded from the reset seed): a training distribution in which the estimate's legs switch late as well as on time |
     | ``actuator_errors`` | None (default), True, False | the 4 % / 8 % gait errors of Cloitre 2013; None: on with sensing, off without |
 
     ## Rewards

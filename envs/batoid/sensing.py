@@ -21,6 +21,7 @@ from envs.common.path import CourseBatch
 
 ESTIMATORS = ("ekf",)
 SENSOR_STREAM = 1  # spawn key of the sensors' random stream (the task's is the seed itself)
+MARGIN_STREAM = 2  # spawn key of the per-episode margin's draw (estimate_margin_sigmas_range)
 
 
 def sensor_seed(seed: int | None) -> np.random.SeedSequence | None:
@@ -42,6 +43,7 @@ class SensedState:
         switch_margin: float = 0.0,
         margin_on_line: bool = True,
         margin_sigmas: float = 0.0,
+        margin_sigmas_range: tuple[float, float] | None = None,
     ) -> None:
         b = sim.batch_size
         self.sim = sim
@@ -49,8 +51,12 @@ class SensedState:
         self.ekf = BatoidEKF(b, control_period, config, None, sim.body, sim.thrust_map, dt)
         self._dt = dt
         self.courses = CourseBatch(b, acceptance_radius, switch_margin, margin_on_line)
-        # The margin's part that scales with the estimate's uncertainty (0: a fixed margin).
-        self._base_margin, self._margin_sigmas = switch_margin, margin_sigmas
+        # The margin's part that scales with the estimate's uncertainty: k per robot (0: a
+        # fixed margin), drawn at every reset when a range is given.
+        self._base_margin = switch_margin
+        self.margin_sigmas = np.full(b, float(margin_sigmas))
+        self._margin_sigmas_range = margin_sigmas_range
+        self._margin_rngs = [np.random.default_rng() for _ in range(b)]
         self.measurements: Measurements | None = None
 
     def use_filter(
@@ -83,8 +89,13 @@ class SensedState:
             *sim.achieved_gait,
         )
         self.ekf.reset(meas, indices)
-        for i in indices:
+        for i, seed in zip(indices, seeds, strict=True):
             self.courses.set_course(int(i), true_courses.course(int(i)))
+            if self._margin_sigmas_range is not None:
+                if seed is not None:  # else the robot's stream goes on, as the sensors' do
+                    stream = np.random.SeedSequence(seed, spawn_key=(MARGIN_STREAM,))
+                    self._margin_rngs[i] = np.random.default_rng(stream)
+                self.margin_sigmas[i] = self._margin_rngs[i].uniform(*self._margin_sigmas_range)
         self._merge(meas, indices)
 
     def update(self) -> None:
@@ -92,8 +103,8 @@ class SensedState:
         sim = self.sim
         self.measurements = self.sensors.measure(sim.state, sim.acceleration, *sim.achieved_gait)
         self.ekf.update(self.measurements)
-        if self._margin_sigmas:
-            margin = self._base_margin + self._margin_sigmas * self.position_sigma
+        if self.margin_sigmas.any():
+            margin = self._base_margin + self.margin_sigmas * self.position_sigma
             self.courses.set_margin(margin)
         self.courses.update(self.position)
 

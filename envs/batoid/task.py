@@ -88,6 +88,9 @@ class BatoidTaskConfig:
     estimate_margin_on_line: bool = True  # False: the margin shrinks the circle only
     # k > 0: the margin grows by k times the estimate's position sigma (worst axis) per step
     estimate_margin_sigmas: float = 0.0
+    # (lo, hi): k drawn per episode, uniform in [lo, hi] (replaces estimate_margin_sigmas), so
+    # that training sees the legs switch late as well as early; None: the fixed k above
+    estimate_margin_sigmas_range: tuple[float, float] | None = None
     # Episode end.
     max_episode_seconds: float | None = None  # None: 60 s + 10 s per metre of course
     corridor_half_width: float = 5.0  # [m] of |cross-track|
@@ -150,6 +153,13 @@ class BatoidTaskConfig:
         check_range("frequency_range_hz", self.frequency_range_hz, 0.0, strict=True)
         check_number("estimate_switch_margin", self.estimate_switch_margin, 0.0, 10.0)
         check_number("estimate_margin_sigmas", self.estimate_margin_sigmas, 0.0, 10.0)
+        if self.estimate_margin_sigmas_range is not None:
+            check_range("estimate_margin_sigmas_range", self.estimate_margin_sigmas_range, 0.0)
+            if self.estimate_margin_sigmas_range[1] > 10.0:
+                raise ValueError(
+                    "estimate_margin_sigmas_range must lie within [0, 10] "
+                    f"(got {self.estimate_margin_sigmas_range!r})"
+                )
         check_number("control_period", self.control_period, 0.0, MAX_CONTROL_PERIOD, True)
         check_number("dt", self.dt, MIN_INTEGRATION_STEP, self.control_period)
         check_number(
@@ -412,6 +422,7 @@ class BatoidWaypointTask(PathTask):
                 config.estimate_switch_margin,
                 config.estimate_margin_on_line,
                 config.estimate_margin_sigmas,
+                config.estimate_margin_sigmas_range,
             )
         self._sensor_seeds: list = []
         # The true robot's trail (position and leg per step) for the corner metrics.
