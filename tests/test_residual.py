@@ -158,6 +158,7 @@ def test_a_batch_on_integral_los_resets_each_robots_integral_as_its_episode_ends
                 "algo.sac.batch_size=32",
                 "algo.sac.buffer_size=1000",
                 "train.checkpoint_interval=1000",
+                "train.torch_threads=1",  # xdist runs two workers on the two cores
                 "env.kwargs.max_episode_seconds=20.0",
                 "train.eval_scenarios=[line]",
             ],

@@ -36,7 +36,8 @@ def test_sim2sim_suite_pairs_every_paper_trial_with_both_physics():
 
 @pytest.mark.slow
 def test_los_on_both_physics_and_the_transfer_gap(tmp_path, capsys):
-    """LOS converges on all six trials in both physics; the gap is MuJoCo - analytic of the
+    """LOS converges on all six trials in both physics, on MuJoCo's later on the first trial
+    (measured 19.7 s against 14.4 s analytic); the gap is MuJoCo - analytic of the
     per-scenario metrics, in metrics.json and report.md."""
     out = tmp_path / "s2s"
     argv = ["--controller", "los", "--suite", "sim2sim", "--max-seconds", "45"]
@@ -50,23 +51,27 @@ def test_los_on_both_physics_and_the_transfer_gap(tmp_path, capsys):
         assert conv["gap"] == pytest.approx(conv["mujoco"] - conv["analytic"])
         energy = row["energy_per_m_j"]
         assert energy["relative_gap"] == pytest.approx(energy["gap"] / energy["analytic"])
+    assert gaps[TRIALS[0]]["convergence_time_s"]["gap"] > 2.0
     assert "## Transfer gap (MuJoCo - analytic)" in (out / "report.md").read_text()
 
 
-@pytest.mark.slow
 def test_physics_flag_runs_a_suite_on_mujoco(tmp_path, capsys):
-    """The same suite on each physics: MuJoCo's LOS converges later on the first trial
-    (measured 19.7 s against 14.4 s analytic)."""
-    times = {}
+    """The same suite on each physics (5 s episodes): the physics is recorded, and the first
+    trial's robot swims a different path on each (the converged times differ,
+    test_los_on_both_physics_and_the_transfer_gap)."""
+    paths = {}
     for physics in ("analytic", "mujoco"):
         out = tmp_path / physics
         argv = ["--controller", "los", "--suite", "paper", "--physics", physics]
-        assert _run([*argv, "--max-seconds", "30", "--out", str(out)], capsys)[0] == 0
+        assert _run([*argv, "--max-seconds", "5", "--out", str(out)], capsys)[0] == 0
         doc = json.loads((out / "metrics.json").read_text())
         assert doc["env_kwargs"]["physics"] == physics
         metrics = doc["results"]["los"][TRIALS[0]]["metrics"]
-        times[physics] = metrics["convergence_time_s"]["mean"]
-    assert times["mujoco"] > times["analytic"] + 2.0
+        paths[physics] = (
+            metrics["mean_abs_cross_track_m"]["mean"],
+            metrics["energy_per_m_j"]["mean"],
+        )
+    assert paths["mujoco"] != pytest.approx(paths["analytic"], rel=1e-3)
 
 
 @pytest.mark.parametrize(

@@ -39,6 +39,7 @@ TINY = [
     "algo.sac.batch_size=64",
     "algo.sac.gradient_steps=1",
     "algo.sac.buffer_size=10000",
+    "train.torch_threads=1",  # xdist runs two workers on the two cores
 ]
 
 

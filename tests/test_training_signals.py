@@ -103,21 +103,22 @@ def test_signal_during_the_search_leaves_the_ppo_checkpoint_and_resume_searches_
     generations run so far in evolution.json; ``--resume`` runs the whole search again from
     that checkpoint and finishes the run."""
     run_dir = tmp_path / "run"
-    search = ["evolution.generations=2000", "evolution.population=2", "evolution.episodes=1"]
-    search += ["evolution.env={max_episode_seconds: 3.0}"]
+    search = ["evolution.generations=200", "evolution.population=2", "evolution.episodes=1"]
+    search += ["evolution.env={max_episode_seconds: 3.0}"]  # ~0.03 s per generation
     args = ["--config", SMOKE, "--run-dir", str(run_dir), "--set", "train.total_timesteps=1024"]
     args += ["--set", "train.eval_interval=100000000"]
     args += set_args(search)
     with trainer(args, tmp_path) as proc:
-        wait_for(_has_checkpoint(run_dir), proc, timeout=120)
-        time.sleep(1.0)  # well inside the 2,000 generations
+        for line in proc.stdout:  # the search reports each generation as it ends
+            if line.startswith("generation 1/200"):
+                break
         proc.send_signal(signal.SIGTERM)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert "Traceback" not in err and not (run_dir / "final").exists()
     assert read_state(latest_checkpoint(run_dir / "checkpoints"))["num_timesteps"] == 1024
     done = len(json.loads((run_dir / "evolution.json").read_text())["history"])
-    assert 0 < done < 2000
+    assert 0 < done < 200
     assert not json.loads((run_dir / "summary.json").read_text())["finished"]
     resumed = subprocess.run(
         [sys.executable, str(ROOT / "train.py"), "--resume", str(run_dir), "--no-progress"],
@@ -128,7 +129,7 @@ def test_signal_during_the_search_leaves_the_ppo_checkpoint_and_resume_searches_
     )
     assert resumed.returncode == 0, resumed.stderr
     assert read_state(run_dir / "final") is not None
-    assert len(json.loads((run_dir / "evolution.json").read_text())["history"]) == 2000
+    assert len(json.loads((run_dir / "evolution.json").read_text())["history"]) == 200
     assert json.loads((run_dir / "summary.json").read_text())["finished"]
 
 
