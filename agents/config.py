@@ -76,6 +76,13 @@ class EnvConfig(_Strict):
         "training): settings of the robot's own guidance that training need not see, e.g. the "
         "batoid's estimate_margin_sigmas; the baselines it is compared with keep kwargs",
     )
+    train_kwargs: dict[str, Any] = Field(
+        default_factory=dict,
+        description="env arguments over kwargs for the training robots only (the rollouts, "
+        "and the residual's base controller on them); every evaluation, during training or "
+        "after it, and the baselines run on kwargs: a training distribution the task is not "
+        "judged on, e.g. the batoid's estimate_margin_sigmas_range",
+    )
     n_envs: int = Field(8, ge=1, le=4096, description="parallel robots / sub-environments")
     vectorization: Literal["native", "dummy", "subproc"] = Field(
         "native", description="native: one batched simulator for all robots"
@@ -125,12 +132,18 @@ class EnvConfig(_Strict):
             loc, msg = _leading_field(str(exc), names)
             raise ValueError(f"kwargs{'.' + loc if loc else ''}: {msg}") from None
         self.residual_base()  # residual errors
-        if self.eval_kwargs:
-            try:
-                self.kwargs_with(self.eval_kwargs)
-            except ValueError as err:
-                raise ValueError(f"eval_kwargs.{str(err).removeprefix('kwargs.')}") from None
+        for name in ("train_kwargs", "eval_kwargs"):
+            if getattr(self, name):
+                try:
+                    self.kwargs_with(getattr(self, name))
+                except ValueError as err:
+                    raise ValueError(f"{name}.{str(err).removeprefix('kwargs.')}") from None
         return self
+
+    @property
+    def training_kwargs(self) -> dict[str, Any]:
+        """The training robots' env arguments: :attr:`train_kwargs` over :attr:`kwargs`."""
+        return {**self.kwargs, **self.train_kwargs}
 
     def kwargs_with(self, overrides: dict[str, Any]) -> dict[str, Any]:
         """The env arguments with ``overrides`` over them, validated as :attr:`kwargs` are;
@@ -416,6 +429,9 @@ def parse_override(item: str, option: str = "--set") -> tuple[str, Any]:
         raise ConfigError(f"{option} {key}: value is not valid YAML ({exc.problem})") from None
 
 
+ENV_ARGUMENTS = ("kwargs", "train_kwargs", "eval_kwargs")  # the env sections of env arguments
+
+
 def _format_error(exc: pydantic.ValidationError, source: str, overridden: list[str]) -> str:
     """One line: the key path and what is wrong, blamed on the ``--set`` that wrote the key
     (if one did), else on the config file."""
@@ -423,7 +439,7 @@ def _format_error(exc: pydantic.ValidationError, source: str, overridden: list[s
     loc = ".".join(str(p) for p in err["loc"])
     msg = err["msg"].removeprefix("Value error, ")
     named = re.match(r"^([A-Za-z_][\w.]*): (.*)$", msg)
-    if named and named.group(1).split(".")[0] in ("kwargs", "eval_kwargs"):  # into env.<...>
+    if named and named.group(1).split(".")[0] in ENV_ARGUMENTS:  # into env.<...>
         loc, msg = f"{loc}.{named.group(1)}", named.group(2)
     elif named and not loc:  # a cross-section check of Config names its key first
         loc, msg = named.groups()

@@ -89,18 +89,19 @@ def make_vec_env(config: Config, seed: int) -> VecEnv:
     raw returns, it sits below VecNormalize) and VecNormalize if the config asks for it."""
     env_cfg = config.env
     spec = ENV_SPECS[env_cfg.id]
+    kwargs = env_cfg.training_kwargs
     if env_cfg.vectorization == "native":
-        venv = spec.native_vec_env(env_cfg.n_envs, **env_cfg.kwargs)
+        venv = spec.native_vec_env(env_cfg.n_envs, **kwargs)
     elif env_cfg.vectorization == "dummy":
-        venv = DummyVecEnv([lambda: gym.make(env_cfg.id, **env_cfg.kwargs)] * env_cfg.n_envs)
+        venv = DummyVecEnv([lambda: gym.make(env_cfg.id, **kwargs)] * env_cfg.n_envs)
     else:
-        factory = functools.partial(_make_worker_env, env_cfg.id, env_cfg.kwargs)
+        factory = functools.partial(_make_worker_env, env_cfg.id, kwargs)
         venv = SubprocVecEnv([factory] * env_cfg.n_envs)
     venv.seed(seed)
     venv = VecMonitor(venv)
     residual = env_cfg.residual_base()
     if residual is not None:  # below VecNormalize: the base controller reads raw observations
-        venv = residual.wrap(venv, env_cfg.id, env_cfg.kwargs)
+        venv = residual.wrap(venv, env_cfg.id, kwargs)
     norm = env_cfg.normalize
     if norm.observation or norm.reward:
         venv = VecNormalize(

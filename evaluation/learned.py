@@ -32,7 +32,8 @@ RUN_CONFIG_DEPTH = 3  # a model may sit in <run>/final/ or <run>/checkpoints/<st
 
 @dataclass(frozen=True)
 class LearnedPolicy:
-    """A loaded policy with the env arguments it was trained on and a label for reports (the
+    """A loaded policy with the env arguments it is evaluated on (its run's ``env.kwargs``;
+    ``env.train_kwargs`` were for its training robots only) and a label for reports (the
     arguments it alone is evaluated with over those are its controller's ``env_overrides``)."""
 
     controller: Controller

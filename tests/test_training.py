@@ -123,6 +123,28 @@ def test_resume_continues_steps_replay_buffer_and_tensorboard_run(tmp_path):
     assert steps == sorted(steps) and steps[-1] >= 2048
 
 
+def test_train_kwargs_reach_the_training_robots_and_no_evaluation(tmp_path):
+    """``env.train_kwargs`` are over ``env.kwargs`` in the training envs; the trained run is
+    evaluated, beside its baselines, on kwargs (its policy with its eval_kwargs over them)."""
+    from agents.training import make_vec_env
+    from evaluation.learned import load_run
+
+    config = ROOT / "configs" / "batoid_sensing_residual_ppo.yaml"
+    train_set = ["--set", "env.train_kwargs={estimate_margin_sigmas_range: [1.0, 2.0]}"]
+    overrides = [*tiny_overrides(config), *train_set]
+    venv = make_vec_env(load_config(config, overrides[1::2]), seed=0)
+    robots = venv
+    while hasattr(robots, "venv"):
+        robots = robots.venv
+    assert robots.task.config.estimate_margin_sigmas_range == [1.0, 2.0]
+    venv.close()
+    run_dir = tmp_path / "run"
+    assert run_train(["--config", str(config), "--run-dir", str(run_dir), *overrides]) == 0
+    learned = load_run(run_dir)
+    assert "estimate_margin_sigmas_range" not in learned.env_kwargs
+    assert learned.controller.env_overrides == load_config(config).env.eval_kwargs
+
+
 def test_same_config_and_seed_give_identical_metrics(tmp_path):
     config = ROOT / "configs" / "smoke.yaml"
     summaries, losses = [], []
@@ -183,6 +205,8 @@ BAD_INPUTS = [
     ("ES env bad", ["--set", "evolution.env={dt: -1}"], "evolution.env.dt"),
     ("eval env unknown", ["--set", "env.eval_kwargs={no_such: 1}"], "env.eval_kwargs.no_such"),
     ("eval env bad", ["--set", "env.eval_kwargs={dt: -1}"], "env.eval_kwargs.dt"),
+    ("train env unknown", ["--set", "env.train_kwargs={no_such: 1}"], "env.train_kwargs.no_such"),
+    ("train env bad", ["--set", "env.train_kwargs.dt=-1"], "env.train_kwargs.dt"),
     (
         "ES on SAC",
         ["--set", "algo.name=sac", "--set", "evolution.generations=1"],
