@@ -9,27 +9,26 @@
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml (the line:
 # batoid_sensing_line.yaml) --reference <LQR's evaluate.py --controller lqr on the same suite>):
-# mean over seeds [95 % t interval], x LQR's (docs/sensing.md#three-million-steps-ten-seeds-shipped),
-# the policy evaluated with eval_kwargs' margin (k = 1.5), the LQR with the thesis's rule:
-#   courses-sensing:    completed 598 of 600 (LQR 0.85)             target 1: missed
-#                       overshoot 0.34 [0.31, 0.37] x               <= 0.5: met
-#                       energy 0.47 x                               <= 0.9: met
-#                       time to finish 0.69 x                       <= 1: met
-#   randomized-sensing: completed 198 of 200 (LQR 0.95): missed; overshoot 0.42 [0.38, 0.47] x: met;
+# mean over seeds [95 % t interval], x LQR's (docs/sensing.md#late-switches-in-training-ten-seeds-shipped),
+# the policy evaluated with eval_kwargs' margin (k = 2), the LQR with the thesis's rule:
+#   courses-sensing:    completed 600 of 600 (LQR 0.85)             target 1: met
+#                       overshoot 0.41 [0.36, 0.46] x               <= 0.5: met
+#                       energy 0.50 x                               <= 0.9: met
+#                       time to finish 0.70 x                       <= 1: met
+#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.41 [0.37, 0.46] x: met;
 #                       energy 0.48 x: met; time 0.62 x: met
-#   line, +-45 deg:     steady mean |e| 0.17 [0.16, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
+#   line, +-45 deg:     steady mean |e| 0.17 [0.15, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
 # Against the tuned LQR (baselines/tuned/sensing/lqr-tuned.json; ours, not the issue's), the same
-# ten seeds: overshoot 0.23x / 0.36x and energy 0.60x / 0.58x (named / random: met), time to
-# finish 1.07x / 1.06x (missed: the tuned design swims faster by taking the corners wide).
-# k = 1.5 was chosen on validation episodes (--seed 500) for these weights: no k of 0, 1, 1.5, 2
-# finished every validation run, 1.5 and 2 lost the same one, and the smaller was kept. With
-# k = 2 (the 2M-step weights' choice, declared before the 3M-step results) all 800 held-out runs
-# finish, overshoot 0.35 x and 0.44 x. Without a margin 779 of 800 finish (the leg switch on the
-# estimate, docs/sensing.md#why-the-runs-fail-the-leg-switch-on-the-estimate). With 2M steps the
-# ten seeds overshot 0.42 x (named) and 0.50 [0.45, 0.56] x (random, not resolved).
-# Training: 536 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo: its policy
-# weights are bit for bit the seed-0 run trained beside another), 526-556 s per seed with two
-# runs sharing the cores (seeds 2-9).
+# ten seeds: overshoot 0.27x / 0.35x and energy 0.64x / 0.57x (named / random: met), time to
+# finish 1.08x / 1.07x (missed: the tuned design swims faster by taking the corners wide).
+# train_kwargs draws the margin's k per training episode from [0, 3], so that the policy sees the
+# estimate's legs switch late; k = 2 was chosen from {2, 2.5, 3} on validation episodes (--seed 500)
+# of seeds 0 and 1, before the held-out runs. Trained without late switches (by the thesis's rule)
+# the same seeds finished 796 of 800 at the k their validation chose (1.5), overshooting 0.34x
+# (named) and 0.42x (random) on 0.47-0.48x the energy: the late switches buy the last four runs for
+# 0.07 [0.01, 0.13] of the LQR's overshoot and 0.04 of its energy on the named courses.
+# Training: 669 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo), 486-772 s per seed
+# with two runs sharing the cores: over the 10-minute target when the host was slow (docs/sensing.md).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -49,8 +48,11 @@ env:
     energy_weight: 0.45
     cross_track_weight: 2.0
     corridor_penalty: 50.0
+  train_kwargs:                     # the training robots only (not evaluated on):
+    estimate_margin_sigmas_range: [0.0, 3.0]  # the leg-switch margin's k drawn per episode, so
+                                    # that training sees the legs switch late as well as on time
   eval_kwargs:                      # the trained policy's guidance at evaluation (not in training):
-    estimate_margin_sigmas: 1.5     # its legs switch on the estimate 1.5 sigma of the EKF past the
+    estimate_margin_sigmas: 2.0     # its legs switch on the estimate 2 sigma of the EKF past the
                                     # waypoint's normal line and inside its circle (docs/sensing.md)
   residual: lqr                     # the agent corrects LQR's action (on the estimate)
   residual_scale: 0.5               # a correction of up to half the action range
@@ -72,7 +74,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 3000000          # 536 s alone on 2 cores (one thread each: 526-556 s two at once)
+  total_timesteps: 3000000          # 669 s alone on 2 cores (one thread each: 486-772 s two at once)
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null

@@ -190,11 +190,12 @@ def test_pretrained_sensing_policy_finishes_the_line_from_both_headings() -> Non
 
 def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() -> None:
     """The shipped correction of the LQR under sensing (``batoid_sensing_residual_ppo``) loads
-    like ``evaluate.py --run`` does, with its evaluation-only leg-switch margin (1.5 sigma of the
-    EKF, ``env.eval_kwargs``) and the LQR without it, and finishes the square on the held-out
-    seed 100001 (the first episode of ``courses-sensing``'s square), on which the LQR on the
-    estimate alone times out (380 s); measured 218.75 s and 2.69 J/m against the LQR's 5.98 J/m
-    without finishing (without the margin: 210.5 s, 2.34 J/m)."""
+    like ``evaluate.py --run`` does, with its evaluation-only leg-switch margin (2 sigma of the
+    EKF, ``env.eval_kwargs``), without its training-only margin range (``env.train_kwargs``) and
+    with the LQR on neither, and finishes the square on the held-out seed 100001 (the first
+    episode of ``courses-sensing``'s square), on which the LQR on the estimate alone times out
+    (380 s); measured 238.25 s and 3.07 J/m against the LQR's 5.98 J/m without finishing
+    (without the margin: 203.75 s, 2.81 J/m)."""
     import gymnasium as gym
 
     from agents.rollout import rollout
@@ -205,8 +206,9 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     root = CONFIGS[0].parent.parent
     learned = load_run(root / "pretrained/batoid_sensing_residual_ppo")
     assert "correcting lqr" in learned.controller.description
-    assert learned.controller.env_overrides == {"estimate_margin_sigmas": 1.5}
+    assert learned.controller.env_overrides == {"estimate_margin_sigmas": 2.0}
     assert "estimate_margin_sigmas" not in learned.env_kwargs
+    assert "estimate_margin_sigmas_range" not in learned.env_kwargs
     square = {s.name: s for s in robot_for_env("BatoidWaypoint-v0").suites["courses-sensing"]}
     scenario = square["square-sensing"]
     kwargs = {**learned.env_kwargs, **scenario.overrides}

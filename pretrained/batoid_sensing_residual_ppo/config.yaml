@@ -18,7 +18,11 @@ env:
     cross_track_weight: 2.0
     corridor_penalty: 50.0
   eval_kwargs:
-    estimate_margin_sigmas: 1.5
+    estimate_margin_sigmas: 2.0
+  train_kwargs:
+    estimate_margin_sigmas_range:
+    - 0.0
+    - 3.0
   n_envs: 64
   vectorization: native
   normalize:
