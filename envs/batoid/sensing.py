@@ -56,7 +56,8 @@ class SensedState:
         self._base_margin = switch_margin
         self.margin_sigmas = np.full(b, float(margin_sigmas))
         self._margin_sigmas_range = margin_sigmas_range
-        self._margin_rngs = [np.random.default_rng() for _ in range(b)]
+        drawn = margin_sigmas_range is not None
+        self._margin_rngs = [np.random.default_rng() for _ in range(b)] if drawn else []
         self.measurements: Measurements | None = None
 
     def use_filter(

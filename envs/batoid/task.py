@@ -154,12 +154,9 @@ class BatoidTaskConfig:
         check_number("estimate_switch_margin", self.estimate_switch_margin, 0.0, 10.0)
         check_number("estimate_margin_sigmas", self.estimate_margin_sigmas, 0.0, 10.0)
         if self.estimate_margin_sigmas_range is not None:
-            check_range("estimate_margin_sigmas_range", self.estimate_margin_sigmas_range, 0.0)
-            if self.estimate_margin_sigmas_range[1] > 10.0:
-                raise ValueError(
-                    "estimate_margin_sigmas_range must lie within [0, 10] "
-                    f"(got {self.estimate_margin_sigmas_range!r})"
-                )
+            check_range(
+                "estimate_margin_sigmas_range", self.estimate_margin_sigmas_range, 0.0, high=10.0
+            )
         check_number("control_period", self.control_period, 0.0, MAX_CONTROL_PERIOD, True)
         check_number("dt", self.dt, MIN_INTEGRATION_STEP, self.control_period)
         check_number(

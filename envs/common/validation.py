@@ -42,9 +42,15 @@ def check_number(
         raise ValueError(f"{name} must be {what} (got {value!r})")
 
 
-def check_range(name: str, value: object, low: float | None = None, strict: bool = False) -> None:
+def check_range(
+    name: str,
+    value: object,
+    low: float | None = None,
+    strict: bool = False,
+    high: float | None = None,
+) -> None:
     """``value`` is two finite numbers ``(lo, hi)`` with lo <= hi (lo < hi with ``strict``),
-    both >= ``low`` (> with ``strict``, if ``low`` is given)."""
+    both >= ``low`` (> with ``strict``, if ``low`` is given) and <= ``high`` (if given)."""
     ok = (
         isinstance(value, tuple | list)
         and len(value) == 2
@@ -52,14 +58,18 @@ def check_range(name: str, value: object, low: float | None = None, strict: bool
     )
     if ok:
         lo, hi = value
-        ok = (lo < hi if strict else lo <= hi) and (
-            low is None or (lo > low if strict else lo >= low)
+        ok = (
+            (lo < hi if strict else lo <= hi)
+            and (low is None or (lo > low if strict else lo >= low))
+            and (high is None or hi <= high)
         )
     if not ok:
         bound = "" if low is None else f"{low:g} {'<' if strict else '<='} "
         relation = "<" if strict else "<="
+        top = "" if high is None else f" <= {high:g}"
         raise ValueError(
-            f"{name} must be two finite numbers with {bound}low {relation} high (got {value!r})"
+            f"{name} must be two finite numbers with {bound}low {relation} high{top} "
+            f"(got {value!r})"
         )
 
 
