@@ -16,7 +16,9 @@ from envs.batoid.dynamics import (
     body_velocity,
     nominal_fin_force,
     straight_line_jacobians,
+    surge_speed,
 )
+from envs.batoid.fin_law import slip_thrust
 from envs.batoid.params import BodyParams
 
 
@@ -80,6 +82,60 @@ def test_analytic_jacobians_match_central_differences(drag_form, phi, v0):
     b_fd = (f(np.tile(x0, (2, 1)), f0 + eye2) - f(np.tile(x0, (2, 1)), f0 - eye2)).T / (2 * h)
     np.testing.assert_allclose(a, a_fd, rtol=1e-6, atol=1e-6 * np.abs(a).max())
     np.testing.assert_allclose(b, b_fd, rtol=1e-6, atol=1e-6 * np.abs(b).max())
+
+
+def _fin_law_inputs(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
+    """States with surge speeds of both signs (a third at rest: the thrust law's kink and,
+    at psi = 0, the thesis drag's), fin-law coefficients, a fifth in force mode (1/U = 0)."""
+    y = random_states(rng, n)
+    y[: n // 3, [DX, DY, DPSI]] = 0.0
+    y[: n // 6, PSI] = 0.0
+    stall = rng.uniform(0.0, 0.5, (n, 2))
+    inv_slip = rng.uniform(0.0, 6.0, (n, 2))
+    inv_slip[-n // 5 :] = 0.0
+    return y, stall, inv_slip
+
+
+def _central_differences(fn, y: np.ndarray, h: float) -> np.ndarray:
+    """d fn(y) / dy (B, 6, 6) by central differences of a batched fn (B, 6) -> (B, 6)."""
+    cols = [(fn(y + h * e) - fn(y - h * e)) / (2 * h) for e in np.eye(6)]
+    return np.stack(cols, axis=2)
+
+
+@pytest.mark.parametrize("drag_form", ["thesis", "body"])
+def test_fin_law_slopes_match_central_differences(drag_form):
+    """The analytic slopes of the fin-law model, away from and at its kinks (where central
+    differences carry an O(h) error from the curvature on the one side)."""
+    body = BatoidBody(drag_form=drag_form)
+    y, stall, inv_slip = _fin_law_inputs(np.random.default_rng(4), 300)
+    derivative, jac = body.fin_law_linearization(y, stall, inv_slip)
+    forces = np.column_stack(
+        [slip_thrust(stall[:, i], inv_slip[:, i], surge_speed(y)) for i in (0, 1)]
+    )
+    np.testing.assert_allclose(derivative, body.derivative(y, forces), rtol=1e-12, atol=1e-15)
+    fd = _central_differences(lambda z: body.fin_law_linearization(z, stall, inv_slip)[0], y, 1e-7)
+    at_rest = np.arange(len(y)) < len(y) // 3
+    np.testing.assert_allclose(jac[~at_rest], fd[~at_rest], rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(jac[at_rest], fd[at_rest], atol=1e-5)
+
+
+@pytest.mark.parametrize("drag_form", ["thesis", "body"])
+def test_linearized_step_is_the_step_and_its_jacobian(drag_form):
+    """step_fin_law_linearized advances exactly as step_fin_law and returns the Jacobian of
+    the 10-substep advance (checked against central differences of the step)."""
+    body = BatoidBody(drag_form=drag_form)
+    y, stall, inv_slip = _fin_law_inputs(np.random.default_rng(5), 120)
+    dt, n_steps = 0.025, 10
+
+    def step(z):
+        z = z.copy()
+        body.step_fin_law(z, stall, inv_slip, dt, n_steps)
+        return z
+
+    advanced = y.copy()
+    jac = body.step_fin_law_linearized(advanced, stall, inv_slip, dt, n_steps)
+    np.testing.assert_array_equal(advanced, step(y))
+    np.testing.assert_allclose(jac, _central_differences(step, y, 1e-6), rtol=1e-6, atol=1e-7)
 
 
 def test_nominal_force_balances_surge_drag():

@@ -42,7 +42,7 @@ def test_config_errors_name_the_field(field, value):
         EKFConfig(**{field: value})
 
 
-def test_finite_difference_jacobian_is_the_linearized_flow():
+def test_step_jacobian_is_the_linearized_flow():
     """At the free-swimming equilibrium of a symmetric gait (thrust balancing the drag at
     u*), the step's Jacobian is expm(A T): A the analytic straight-line linearization at u*
     plus the thrust's slope with the surge speed (B dF/du)."""
@@ -53,7 +53,8 @@ def test_finite_difference_jacobian_is_the_linearized_flow():
     u_star = float(ekf.thrust_map.equilibrium_speed(amplitude, frequency))
     state = np.array([[0.0, u_star, 0.0, 0.0, 0.0, 0.0]])
     stall, inv_slip = ekf.thrust_map.law_coefficients(np.full((1, 2), amplitude), frequency)
-    nxt, jac = ekf._jacobian(ekf._step, state, stall, inv_slip)
+    nxt = state.copy()
+    jac = ekf.body.step_fin_law_linearized(nxt, stall, inv_slip, ekf.dt, ekf.n_substeps)
     np.testing.assert_allclose(nxt[0, 1], u_star, atol=1e-9)  # an equilibrium
     a, b = straight_line_jacobians(params, u_star)
     dforce_du = -2.0 * stall[0] * (1.0 - u_star * inv_slip[0]) * inv_slip[0]  # per fin

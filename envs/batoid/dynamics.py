@@ -31,7 +31,7 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from envs.batoid.fin_law import fin_thrust
+from envs.batoid.fin_law import fin_thrust, fin_thrust_slope
 from envs.batoid.params import BodyParams
 from envs.common.integrators import rk4_step
 
@@ -39,12 +39,16 @@ DRAG_FORMS = {"thesis": 0, "body": 1}
 STATE_SIZE = 6
 # State indices.
 X, DX, Y, DY, PSI, DPSI = range(STATE_SIZE)
+# The state entries the slopes of the fin-law model depend on through the surge speed.
+SLOPE_COLUMNS = (DX, DY, PSI)
 # Order of the packed parameter vector of the compiled kernel.
 P_M, P_K, P_AX, P_AY, P_APSI, P_IZZ, P_R, P_PHI = range(8)
 
 # Fin forces: an array (B, 2) held over the step, or a function of the state (e.g. a thrust
 # map evaluated at the current surge speed, see envs.batoid.thrust.FinThrustMap.force_law).
 ForceInput = np.ndarray | Callable[[np.ndarray], np.ndarray]
+# What the compiled RK4 gets when no Jacobian of the step is wanted.
+_NO_SENSITIVITY = np.empty((0, STATE_SIZE, STATE_SIZE))
 
 
 def _check_drag_form(drag_form: str) -> int:
@@ -123,28 +127,164 @@ def _fin_law_derivative(y, stall, inv_slip, P, drag_form, out):
 
 
 @njit(cache=True)
-def _rk4_fin_law(state, stall, inv_slip, P, drag_form, dt, n_steps):
-    """Classical RK4 of every robot in place, fin thrust re-evaluated at each stage."""
+def _abs_slope(x):
+    """d|x|/dx, 0 at the kink x = 0 (the mean of the one-sided slopes)."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True)
+def _fin_law_jacobian(y, stall, inv_slip, P, drag_form, jac):
+    """d/dy (6, 6) of :func:`_fin_law_derivative` into ``jac``.
+
+    The thrust enters through the surge speed u = dx cos psi + dy sin psi, whose partials over
+    (dx, dy, psi) are (cos psi, sin psi, v) with v the sway speed. At the C0 kinks (u = 0 in
+    the thrust law, cos psi = 0 or sin psi = 0 in the thesis drag) the slope is the mean of the
+    one-sided ones, as central differences give.
+    """
+    M = P[P_M]
+    k = P[P_K]
+    a_x = P[P_AX]
+    a_y = P[P_AY]
+    phi = P[P_PHI]
+    dx = y[DX]
+    dy = y[DY]
+    psi = y[PSI]
+    c = math.cos(psi)
+    s = math.sin(psi)
+    u = dx * c + dy * s
+    v = -dx * s + dy * c
+    f_l = fin_thrust(stall[0], inv_slip[0], u)
+    f_r = fin_thrust(stall[1], inv_slip[1], u)
+    g_l = fin_thrust_slope(stall[0], inv_slip[0], u)
+    g_r = fin_thrust_slope(stall[1], inv_slip[1], u)
+    du = (c, s, v)  # du / d(dx, dy, psi)
+    jac[:, :] = 0.0
+    jac[X, DX] = 1.0
+    jac[Y, DY] = 1.0
+    jac[PSI, DPSI] = 1.0
+    if drag_form == 0:
+        c_l = math.cos(psi - phi)
+        c_r = math.cos(psi + phi)
+        s_l = math.sin(psi - phi)
+        s_r = math.sin(psi + phi)
+        thrust_x = g_l * c_l + g_r * c_r  # d(thrust along x) / du
+        thrust_y = g_l * s_l + g_r * s_r
+        for i in range(3):
+            jac[DX, SLOPE_COLUMNS[i]] = thrust_x * du[i] / M
+            jac[DY, SLOPE_COLUMNS[i]] = thrust_y * du[i] / M
+        area_x = a_x * abs(c) + a_y * abs(s)
+        area_y = a_x * abs(s) + a_y * abs(c)
+        d_area_x = -a_x * _abs_slope(c) * s + a_y * _abs_slope(s) * c  # d area_x / d psi
+        d_area_y = a_x * _abs_slope(s) * c - a_y * _abs_slope(c) * s
+        jac[DX, DX] -= 2.0 * k * area_x * abs(dx) / M
+        jac[DY, DY] -= 2.0 * k * area_y * abs(dy) / M
+        jac[DX, PSI] -= (f_l * s_l + f_r * s_r + k * d_area_x * dx * abs(dx)) / M
+        jac[DY, PSI] += (f_l * c_l + f_r * c_r - k * d_area_y * dy * abs(dy)) / M
+    else:
+        fu = (f_l + f_r) * math.cos(phi) - k * a_x * u * abs(u)
+        fv = (f_r - f_l) * math.sin(phi) - k * a_y * v * abs(v)
+        dfu_du = (g_l + g_r) * math.cos(phi) - 2.0 * k * a_x * abs(u)
+        dfv_du = (g_r - g_l) * math.sin(phi)
+        dfv_dv = -2.0 * k * a_y * abs(v)
+        dv = (-s, c, -u)  # dv / d(dx, dy, psi)
+        for i in range(3):
+            dfu = dfu_du * du[i]
+            dfv = dfv_du * du[i] + dfv_dv * dv[i]
+            jac[DX, SLOPE_COLUMNS[i]] = (dfu * c - dfv * s) / M
+            jac[DY, SLOPE_COLUMNS[i]] = (dfu * s + dfv * c) / M
+        jac[DX, PSI] -= (fu * s + fv * c) / M  # the body frame turning with psi
+        jac[DY, PSI] += (fu * c - fv * s) / M
+    yaw = P[P_R] * (g_r - g_l) / P[P_IZZ]
+    for i in range(3):
+        jac[DPSI, SLOPE_COLUMNS[i]] = yaw * du[i]
+    jac[DPSI, DPSI] = -2.0 * k * P[P_APSI] * abs(y[DPSI]) / P[P_IZZ]
+
+
+@njit(cache=True)
+def _fin_law_linearization_kernel(y, stall, inv_slip, P, drag_form, out, jac):
+    """:func:`_fin_law_derivative` and :func:`_fin_law_jacobian` of every row of ``y``."""
+    for b in range(y.shape[0]):
+        _fin_law_derivative(y[b], stall[b], inv_slip[b], P, drag_form, out[b])
+        _fin_law_jacobian(y[b], stall[b], inv_slip[b], P, drag_form, jac[b])
+
+
+@njit(cache=True)
+def _stage_tangent(y, sens, d_prev, h, stall, inv_slip, P, drag_form, jac, out):
+    """out = J(y) (sens + h d_prev): how an RK4 stage's slope at ``y`` = start + h * (previous
+    slope) moves with the step's start. J's structure is used: the position rows copy the
+    velocities and no slope depends on the position, so only the velocity and heading rows of
+    the stage's sensitivity enter."""
+    _fin_law_jacobian(y, stall, inv_slip, P, drag_form, jac)
+    for j in range(STATE_SIZE):
+        s_dx = sens[DX, j] + h * d_prev[DX, j]
+        s_dy = sens[DY, j] + h * d_prev[DY, j]
+        s_psi = sens[PSI, j] + h * d_prev[PSI, j]
+        s_dpsi = sens[DPSI, j] + h * d_prev[DPSI, j]
+        out[X, j] = s_dx
+        out[Y, j] = s_dy
+        out[PSI, j] = s_dpsi
+        for i in (DX, DY, DPSI):
+            out[i, j] = (
+                jac[i, DX] * s_dx + jac[i, DY] * s_dy + jac[i, PSI] * s_psi + jac[i, DPSI] * s_dpsi
+            )
+
+
+@njit(cache=True)
+def _rk4_fin_law(state, sensitivity, stall, inv_slip, P, drag_form, dt, n_steps):
+    """Classical RK4 of every robot in place, fin thrust re-evaluated at each stage.
+
+    If ``sensitivity`` has a row per robot (B, 6, 6), it receives the Jacobian of the whole
+    advance, d state_end / d state_start: the tangent of the same stages, carried alongside
+    (exact for the discrete step; an empty (0, 6, 6) array skips it). The state's arithmetic
+    is the same either way.
+    """
+    tangent = sensitivity.shape[0] == state.shape[0]
     k1 = np.empty(STATE_SIZE)
     k2 = np.empty(STATE_SIZE)
     k3 = np.empty(STATE_SIZE)
     k4 = np.empty(STATE_SIZE)
     yt = np.empty(STATE_SIZE)
+    shape = (STATE_SIZE, STATE_SIZE)
+    jac = np.empty(shape)
+    d1, d2, d3, d4 = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
     for b in range(state.shape[0]):
         y = state[b]
+        sens = sensitivity[b] if tangent else jac
+        if tangent:
+            for i in range(STATE_SIZE):
+                for j in range(STATE_SIZE):
+                    sens[i, j] = 1.0 if i == j else 0.0
         for _ in range(n_steps):
             _fin_law_derivative(y, stall[b], inv_slip[b], P, drag_form, k1)
+            if tangent:
+                _stage_tangent(y, sens, sens, 0.0, stall[b], inv_slip[b], P, drag_form, jac, d1)
             for i in range(STATE_SIZE):
                 yt[i] = y[i] + 0.5 * dt * k1[i]
             _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k2)
+            if tangent:
+                _stage_tangent(yt, sens, d1, 0.5 * dt, stall[b], inv_slip[b], P, drag_form, jac, d2)
             for i in range(STATE_SIZE):
                 yt[i] = y[i] + 0.5 * dt * k2[i]
             _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k3)
+            if tangent:
+                _stage_tangent(yt, sens, d2, 0.5 * dt, stall[b], inv_slip[b], P, drag_form, jac, d3)
             for i in range(STATE_SIZE):
                 yt[i] = y[i] + dt * k3[i]
             _fin_law_derivative(yt, stall[b], inv_slip[b], P, drag_form, k4)
+            if tangent:
+                _stage_tangent(yt, sens, d3, dt, stall[b], inv_slip[b], P, drag_form, jac, d4)
             for i in range(STATE_SIZE):
                 y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            if tangent:
+                for i in range(STATE_SIZE):
+                    for j in range(STATE_SIZE):
+                        sens[i, j] += (
+                            dt / 6.0 * (d1[i, j] + 2.0 * d2[i, j] + 2.0 * d3[i, j] + d4[i, j])
+                        )
 
 
 def surge_speed(state: np.ndarray) -> np.ndarray:
@@ -213,8 +353,46 @@ class BatoidBody:
         :meth:`envs.batoid.thrust.FinThrustMap.law_coefficients`); ``inv_slip = 0`` holds
         the force ``stall`` constant (force mode). Same scheme as :meth:`step`, compiled.
         """
+        self._advance_fin_law(state, _NO_SENSITIVITY, stall, inv_slip, dt, n_steps)
+
+    def step_fin_law_linearized(
+        self,
+        state: np.ndarray,
+        stall: np.ndarray,
+        inv_slip: np.ndarray,
+        dt: float,
+        n_steps: int = 1,
+    ) -> np.ndarray:
+        """:meth:`step_fin_law` (``state`` advanced in place, bit for bit the same) and the
+        Jacobian of the advance, d state_end / d state_start, shape (B, 6, 6), carried through
+        the RK4 stages (the linearized flow the EKF propagates its covariance with)."""
+        sensitivity = np.empty((len(state), STATE_SIZE, STATE_SIZE))
+        self._advance_fin_law(state, sensitivity, stall, inv_slip, dt, n_steps)
+        return sensitivity
+
+    def fin_law_linearization(
+        self, state: np.ndarray, stall: np.ndarray, inv_slip: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """dx/dt (B, 6) with the fin thrust law at each state's surge speed, and its Jacobian
+        d(dx/dt)/dx (B, 6, 6); the law's coefficients as in :meth:`step_fin_law`."""
+        y = np.ascontiguousarray(state, dtype=float)
+        out = np.empty_like(y)
+        jac = np.empty((len(y), STATE_SIZE, STATE_SIZE))
+        _fin_law_linearization_kernel(
+            y,
+            np.ascontiguousarray(stall, dtype=float),
+            np.ascontiguousarray(inv_slip, dtype=float),
+            self._P,
+            self._form,
+            out,
+            jac,
+        )
+        return out, jac
+
+    def _advance_fin_law(self, state, sensitivity, stall, inv_slip, dt, n_steps) -> None:
         _rk4_fin_law(
             state,
+            sensitivity,
             np.ascontiguousarray(stall, dtype=float),
             np.ascontiguousarray(inv_slip, dtype=float),
             self._P,

@@ -13,14 +13,14 @@ by the gait the fins achieved over the step as the flapper encoders read it. (Th
 gait is not what the fins do: the actuators miss it by 4 % in amplitude and 8 % in frequency,
 Cloitre 2013 ch. 2.3, a fixed miscalibration that white process noise cannot represent; see
 ``docs/sensing.md`` for what driving the model with the command measured.) Biases are random
-walks. The Jacobian of the step is taken by central finite differences of that same
-compiled step (12 perturbed copies of each robot, one batched call): an analytic one would
-have to differentiate RK4 through the drag and thrust-slip terms, i.e. restate the model's
-equations. The step is smooth except at the C0 kinks of the thesis drag (|cos psi|,
-|sin psi|) and of the thrust map (dead zone, slip clip), where central differences give the
-mean of the two one-sided slopes; with a step of 1e-6 the truncation and round-off errors
-stay below 1e-8 relative (checked against the analytic linearization in
-``tests/test_estimation.py``).
+walks. The Jacobian of the step is that of the same compiled RK4 step, carried through its
+stages with the model's analytic slopes (:meth:`BatoidBody.step_fin_law_linearized`): exact
+for the discrete step, at a quarter of the cost of the central differences (12 perturbed
+copies of each robot) it replaced. The step is smooth except at the C0 kinks of the thesis
+drag (|cos psi|, |sin psi|) and of the thrust law (u = 0), where the mean of the two one-sided
+slopes is taken, as central differences give (``tests/test_batoid_dynamics.py`` checks the
+Jacobian against central differences, ``tests/test_estimation.py`` against the analytic
+linearization about straight-line motion).
 
 Process noise: the encoder noise of the step's gait mapped through the thrust map to a force
 error per fin held over the step (surge, sway and yaw accelerations), plus a small white
@@ -29,8 +29,8 @@ of the sensor config.
 
 Measurements: GPS [x, y] (on fix steps only), heading psi (innovation wrapped), yaw rate
 dpsi + b_r, body-frame acceleration R(psi)^T [ddx, ddy] + b_a with [ddx, ddy] the model's
-(:meth:`BatoidBody.derivative`, forces from the thrust map at the state's surge speed; its
-Jacobian by central differences too). Noise: the sensor config's (the filter assumes the
+(:meth:`BatoidBody.fin_law_linearization`, forces from the thrust law at the state's surge
+speed, with its analytic Jacobian). Noise: the sensor config's (the filter assumes the
 sensors' specifications). The force error of the step enters both the prediction and the
 accelerometer's model, so process and measurement noise are correlated; the update carries
 that cross-covariance exactly (:meth:`BatoidEKF._correct`). A missing measurement (no GPS
@@ -46,13 +46,12 @@ import numpy as np
 
 from envs.batoid.dynamics import DPSI, DX, DY, PSI, STATE_SIZE, BatoidBody, X, Y, surge_speed
 from envs.batoid.sensors import Measurements, SensorConfig
-from envs.batoid.thrust import FinThrustMap, slip_thrust
+from envs.batoid.thrust import FinThrustMap
 from envs.common.path import wrap_angle
 
 N_STATES = STATE_SIZE + 3
 B_R, B_AU, B_AV = STATE_SIZE, STATE_SIZE + 1, STATE_SIZE + 2
 N_MEASUREMENTS = 6  # gps x, gps y, heading, yaw rate, accel surge, accel sway
-FD_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -185,36 +184,22 @@ class BatoidEKF:
         )
 
     # ---- model pieces --------------------------------------------------------------------
-    def _step(self, states: np.ndarray, stall: np.ndarray, inv_slip: np.ndarray) -> np.ndarray:
-        out = np.ascontiguousarray(states, dtype=float).copy()
-        self.body.step_fin_law(out, stall, inv_slip, self.dt, self.n_substeps)
-        return out
-
     def _body_acceleration(
         self, states: np.ndarray, stall: np.ndarray, inv_slip: np.ndarray
-    ) -> np.ndarray:
-        """The model's body-frame [surge, sway] acceleration (N, 2) at ``states`` (N, 6)."""
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The model's body-frame [surge, sway] acceleration (B, 2) at ``states`` (B, 6) and
+        its Jacobian (B, 2, 6): R(psi)^T [ddx, ddy] differentiated, rotation included."""
+        d, jac = self.body.fin_law_linearization(states, stall, inv_slip)
         psi = states[:, PSI]
         c, s = np.cos(psi), np.sin(psi)
-        forces = slip_thrust(stall, inv_slip, surge_speed(states)[:, None])
-        d = self.body.derivative(np.ascontiguousarray(states), np.ascontiguousarray(forces))
-        return np.column_stack([c * d[:, DX] + s * d[:, DY], -s * d[:, DX] + c * d[:, DY]])
-
-    def _jacobian(self, fn, states: np.ndarray, stall: np.ndarray, inv_slip: np.ndarray):
-        """fn at ``states`` (B, 6) and its central-difference Jacobian (B, out, 6)."""
-        b = len(states)
-        probes = np.repeat(states[:, None, :], 2 * STATE_SIZE + 1, axis=1)
-        for j in range(STATE_SIZE):
-            probes[:, 1 + j, j] += FD_STEP
-            probes[:, 1 + STATE_SIZE + j, j] -= FD_STEP
-        reps = 2 * STATE_SIZE + 1
-        values = fn(
-            probes.reshape(b * reps, STATE_SIZE),
-            np.repeat(stall, reps, axis=0),
-            np.repeat(inv_slip, reps, axis=0),
-        ).reshape(b, reps, -1)
-        jac = (values[:, 1 : 1 + STATE_SIZE] - values[:, 1 + STATE_SIZE :]) / (2 * FD_STEP)
-        return values[:, 0], np.swapaxes(jac, 1, 2)
+        acc = np.column_stack([c * d[:, DX] + s * d[:, DY], -s * d[:, DX] + c * d[:, DY]])
+        c, s = c[:, None], s[:, None]
+        acc_jac = np.stack(
+            [c * jac[:, DX] + s * jac[:, DY], -s * jac[:, DX] + c * jac[:, DY]], axis=1
+        )
+        acc_jac[:, 0, PSI] += acc[:, 1]
+        acc_jac[:, 1, PSI] -= acc[:, 0]
+        return acc, acc_jac
 
     def _force_variance(self, amplitude: np.ndarray, frequency: np.ndarray) -> np.ndarray:
         """Variance (B, 2) of each fin's force from the encoder noise, at the current surge.
@@ -261,7 +246,8 @@ class BatoidEKF:
 
     def _predict(self, stall, inv_slip, force_var) -> None:
         prior = self.mean[:, :STATE_SIZE]
-        nxt, jac = self._jacobian(self._step, prior, stall, inv_slip)
+        nxt = prior.copy()
+        jac = self.body.step_fin_law_linearized(nxt, stall, inv_slip, self.dt, self.n_substeps)
         b = self.num_robots
         F = np.tile(np.eye(N_STATES), (b, 1, 1))
         F[:, :STATE_SIZE, :STATE_SIZE] = jac
@@ -292,7 +278,7 @@ class BatoidEKF:
         C^T H^T + R, K = (P H^T + C) S^-1, P <- P - K S K^T."""
         b = self.num_robots
         x = self.mean
-        acc, acc_jac = self._jacobian(self._body_acceleration, x[:, :STATE_SIZE], stall, inv_slip)
+        acc, acc_jac = self._body_acceleration(x[:, :STATE_SIZE], stall, inv_slip)
         H = np.zeros((b, N_MEASUREMENTS, N_STATES))
         H[:, 0, X] = H[:, 1, Y] = H[:, 2, PSI] = H[:, 3, DPSI] = H[:, 3, B_R] = 1.0
         H[:, 4:6, :STATE_SIZE] = acc_jac
