@@ -9,26 +9,30 @@
 # randomized-sensing --episodes 2, line-headings-sensing --episodes 10), aggregated by
 # python -m evaluation.seeds --targets configs/targets/batoid_sensing.yaml (the line:
 # batoid_sensing_line.yaml) --reference <LQR's evaluate.py --controller lqr on the same suite>):
-# mean over seeds [95 % t interval], x LQR's (docs/sensing.md#late-switches-in-training-ten-seeds-shipped),
+# mean over seeds [95 % t interval], x LQR's, trained by the code whose EKF Jacobian is the tangent
+# through RK4 (docs/sensing.md#the-filters-jacobian-through-the-rk4-stages-ten-seeds-retrained-shipped),
 # the policy evaluated with eval_kwargs' margin (k = 2), the LQR with the thesis's rule:
 #   courses-sensing:    completed 600 of 600 (LQR 0.85)             target 1: met
-#                       overshoot 0.41 [0.36, 0.46] x               <= 0.5: met
-#                       energy 0.50 x                               <= 0.9: met
-#                       time to finish 0.70 x                       <= 1: met
-#   randomized-sensing: completed 200 of 200 (LQR 0.95): met; overshoot 0.41 [0.37, 0.46] x: met;
-#                       energy 0.48 x: met; time 0.62 x: met
-#   line, +-45 deg:     steady mean |e| 0.17 [0.15, 0.18] m (LQR 0.31 m)  < 0.1 m: missed
-# Against the tuned LQR (baselines/tuned/sensing/lqr-tuned.json; ours, not the issue's), the same
-# ten seeds: overshoot 0.27x / 0.35x and energy 0.64x / 0.57x (named / random: met), time to
-# finish 1.08x / 1.07x (missed: the tuned design swims faster by taking the corners wide).
+#                       overshoot 0.42 [0.33, 0.50] x               <= 0.5: met
+#                       energy 0.48 x                               <= 0.9: met
+#                       time to finish 0.69 x                       <= 1: met
+#   randomized-sensing: completed 199 of 200 (LQR 0.95): missed by one run; overshoot 0.48 [0.40,
+#                       0.57] x: not resolved; energy 0.48 x: met; time 0.63 x: met
+#   line, +-45 deg:     steady mean |e| 0.19 [0.17, 0.20] m (LQR 0.31 m)  < 0.1 m: missed
+# With the ten seeds trained before the Jacobian changed (no difference significant but the
+# line's), twenty seeds: 1,599 of 1,600 runs finish, overshoot 0.41x (named) and 0.45x [0.40, 0.495]
+# (random), energy 0.48-0.49x, time 0.63-0.69x, line 0.18 m.
+# Against the tuned LQR (baselines/tuned/sensing/lqr-tuned.json; ours, not the issue's), the ten
+# seeds: overshoot 0.27x / 0.41x and energy 0.61x / 0.58x (named / random: met), time to
+# finish 1.08x / 1.08x (missed: the tuned design swims faster by taking the corners wide).
 # train_kwargs draws the margin's k per training episode from [0, 3], so that the policy sees the
 # estimate's legs switch late; k = 2 was chosen from {2, 2.5, 3} on validation episodes (--seed 500)
 # of seeds 0 and 1, before the held-out runs. Trained without late switches (by the thesis's rule)
-# the same seeds finished 796 of 800 at the k their validation chose (1.5), overshooting 0.34x
-# (named) and 0.42x (random) on 0.47-0.48x the energy: the late switches buy the last four runs for
+# ten seeds finished 796 of 800 at the k their validation chose (1.5), overshooting 0.34x
+# (named) and 0.42x (random) on 0.47-0.48x the energy: the late switches buy the last runs for
 # 0.07 [0.01, 0.13] of the LQR's overshoot and 0.04 of its energy on the named courses.
-# Training: 669 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo), 486-772 s per seed
-# with two runs sharing the cores: over the 10-minute target when the host was slow (docs/sensing.md).
+# Training: 504-579 s alone on 2 cores (seed 0, pretrained/batoid_sensing_residual_ppo), 428-550 s per
+# seed with two runs sharing the cores (the central-difference Jacobian before: 486-772 s).
 # The energy saving is accelerate-and-coast with fin amplitudes switching 0-30 deg, which rests
 # on the model's quasi-steady thrust (docs/sensing.md#a-residual-on-lqr).
 experiment:
@@ -74,7 +78,7 @@ algo:
     clip_range: 0.2
     ent_coef: 0.0
 train:
-  total_timesteps: 3000000          # 669 s alone on 2 cores (one thread each: 486-772 s two at once)
+  total_timesteps: 3000000          # 504-579 s alone on 2 cores (one thread each: 428-550 s two at once)
   checkpoint_interval: 250000
   eval_interval: 250000
   eval_scenarios: null

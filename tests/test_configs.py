@@ -194,8 +194,8 @@ def test_pretrained_residual_on_lqr_finishes_the_square_where_lqr_times_out() ->
     EKF, ``env.eval_kwargs``), without its training-only margin range (``env.train_kwargs``) and
     with the LQR on neither, and finishes the square on the held-out seed 100001 (the first
     episode of ``courses-sensing``'s square), on which the LQR on the estimate alone times out
-    (380 s); measured 238.25 s and 3.07 J/m against the LQR's 5.98 J/m without finishing
-    (without the margin: 203.75 s, 2.81 J/m)."""
+    (380 s); measured 213.75 s and 3.36 J/m against the LQR's 5.98 J/m without finishing
+    (without the margin: 208.75 s, 3.88 J/m)."""
     import gymnasium as gym
 
     from agents.rollout import rollout

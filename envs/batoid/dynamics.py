@@ -20,7 +20,9 @@ through :func:`envs.common.integrators.rk4_step` costs ~8 us this way against ~8
 numpy (most of what is left is the integrator's own array arithmetic), ~25 us when the forces
 come from the thrust map at every stage (:meth:`envs.batoid.thrust.FinThrustMap.force_law`).
 :func:`straight_line_jacobians` gives the analytic linearization about straight-line motion
-that the LQR uses (docs/controllers.md#linearization).
+that the LQR uses (docs/controllers.md#linearization); :meth:`BatoidBody.step_fin_law_linearized`
+the Jacobian of a whole compiled step, carried through its RK4 stages with the model's
+analytic slopes, that the EKF propagates its covariance with (docs/sensing.md#the-estimator).
 """
 
 from __future__ import annotations
