@@ -14,9 +14,10 @@
 #   x thesis LQR's: overshoot 0.53 [0.40, 0.66], 0.51 [0.47, 0.56]: not resolved; energy 0.62,
 #                   0.61: met; time 0.63, 0.56: met
 #   completed 296 of 300 and 98 of 100 (missed: 6 corridor exits); line 0.24 m (missed)
-# Training: 1M steps, 396 s alone on 2 cores (seed 0 retrained at the current code; it does not
-# reproduce the shipped weights, docs/sensing.md#a-residual-on-tuned-lqr), 635-1,337 s with three
-# or four runs sharing them.
+# Training: 1M steps, 334 s alone on 2 cores with the EKF's tangent Jacobian (396 s with central
+# differences; seed 0 retrained from the config file, which does not reproduce the shipped
+# weights, docs/sensing.md#a-residual-on-tuned-lqr), 635-1,337 s with three or four runs sharing
+# them (central differences).
 experiment:
   name: batoid_sensing_residual_tuned_ppo
   seed: 0
