@@ -42,7 +42,7 @@ STATE_SIZE = 6
 # State indices.
 X, DX, Y, DY, PSI, DPSI = range(STATE_SIZE)
 # The state entries the slopes of the fin-law model depend on through the surge speed.
-SLOPE_COLUMNS = (DX, DY, PSI)
+_SLOPE_COLUMNS = (DX, DY, PSI)
 # Order of the packed parameter vector of the compiled kernel.
 P_M, P_K, P_AX, P_AY, P_APSI, P_IZZ, P_R, P_PHI = range(8)
 
@@ -176,8 +176,8 @@ def _fin_law_jacobian(y, stall, inv_slip, P, drag_form, jac):
         thrust_x = g_l * c_l + g_r * c_r  # d(thrust along x) / du
         thrust_y = g_l * s_l + g_r * s_r
         for i in range(3):
-            jac[DX, SLOPE_COLUMNS[i]] = thrust_x * du[i] / M
-            jac[DY, SLOPE_COLUMNS[i]] = thrust_y * du[i] / M
+            jac[DX, _SLOPE_COLUMNS[i]] = thrust_x * du[i] / M
+            jac[DY, _SLOPE_COLUMNS[i]] = thrust_y * du[i] / M
         area_x = a_x * abs(c) + a_y * abs(s)
         area_y = a_x * abs(s) + a_y * abs(c)
         d_area_x = -a_x * _abs_slope(c) * s + a_y * _abs_slope(s) * c  # d area_x / d psi
@@ -196,13 +196,13 @@ def _fin_law_jacobian(y, stall, inv_slip, P, drag_form, jac):
         for i in range(3):
             dfu = dfu_du * du[i]
             dfv = dfv_du * du[i] + dfv_dv * dv[i]
-            jac[DX, SLOPE_COLUMNS[i]] = (dfu * c - dfv * s) / M
-            jac[DY, SLOPE_COLUMNS[i]] = (dfu * s + dfv * c) / M
+            jac[DX, _SLOPE_COLUMNS[i]] = (dfu * c - dfv * s) / M
+            jac[DY, _SLOPE_COLUMNS[i]] = (dfu * s + dfv * c) / M
         jac[DX, PSI] -= (fu * s + fv * c) / M  # the body frame turning with psi
         jac[DY, PSI] += (fu * c - fv * s) / M
     yaw = P[P_R] * (g_r - g_l) / P[P_IZZ]
     for i in range(3):
-        jac[DPSI, SLOPE_COLUMNS[i]] = yaw * du[i]
+        jac[DPSI, _SLOPE_COLUMNS[i]] = yaw * du[i]
     jac[DPSI, DPSI] = -2.0 * k * P[P_APSI] * abs(y[DPSI]) / P[P_IZZ]
 
 
@@ -255,7 +255,7 @@ def _rk4_fin_law(state, sensitivity, stall, inv_slip, P, drag_form, dt, n_steps)
     d1, d2, d3, d4 = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
     for b in range(state.shape[0]):
         y = state[b]
-        sens = sensitivity[b] if tangent else jac
+        sens = sensitivity[b] if tangent else jac  # (unused without a tangent: one type for numba)
         if tangent:
             for i in range(STATE_SIZE):
                 for j in range(STATE_SIZE):
